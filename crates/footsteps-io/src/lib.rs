@@ -1,0 +1,2 @@
+//! Recorded data and figures: run logs, plots, ROS 1 bags, MCAP and ROS 2 CDR messages.
+//! The only library crate that knows file and wire formats.

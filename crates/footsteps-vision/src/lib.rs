@@ -1,0 +1,5 @@
+//! Vision for person following (§III-A of the paper): the SSD person detector, the CNN
+//! appearance embedder, the online KNN recogniser, FFT image trackers and the leader
+//! identification state machine.
+
+pub mod track;

@@ -1,0 +1,2 @@
+//! The footsteps pipeline: the `Follower` that turns timestamped sensor messages into
+//! wheel commands, leader estimates, the reconstructed path and events.
