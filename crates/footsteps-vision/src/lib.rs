@@ -2,4 +2,9 @@
 //! appearance embedder, the online KNN recogniser, FFT image trackers and the leader
 //! identification state machine.
 
+pub mod detect;
+pub mod embed;
+pub mod identify;
+pub mod models;
+pub mod reid;
 pub mod track;
