@@ -1,2 +1,4 @@
 //! The footsteps pipeline: the `Follower` that turns timestamped sensor messages into
 //! wheel commands, leader estimates, the reconstructed path and events.
+
+pub mod report;

@@ -1,0 +1,120 @@
+//! Following error: how far the robot strays from the leader's footsteps.
+//!
+//! The error of a robot position is its distance to the nearest point of the leader's
+//! true trajectory (a polyline of ground-truth samples). It is what the paper's ±25 cm
+//! figure measures: the robot is meant to walk *where the leader walked*, not behind the
+//! leader's current position.
+
+use footsteps_core::Point2;
+use serde::Serialize;
+
+/// Distance from `point` to the polyline `footsteps` (∞ for an empty polyline).
+///
+/// `hint` is the segment index found for the previous query; the search walks from it
+/// over a window, so a forward-moving robot costs amortised O(1) per query.
+pub fn distance_to_polyline(point: Point2, footsteps: &[Point2], hint: &mut usize) -> f64 {
+    match footsteps.len() {
+        0 => return f64::INFINITY,
+        1 => return point.distance(footsteps[0]),
+        _ => {}
+    }
+    let segments = footsteps.len() - 1;
+    let start = (*hint).min(segments - 1);
+    // A window wide enough to cover the robot's lag behind the leader on a corridor
+    // that doubles back; the full scan below catches anything outside it.
+    let window = 400usize;
+    let lo = start.saturating_sub(window);
+    let hi = (start + window).min(segments);
+    let (mut best, mut best_i) = (f64::INFINITY, start);
+    for i in lo..hi {
+        let d = distance_to_segment(point, footsteps[i], footsteps[i + 1]);
+        if d < best {
+            best = d;
+            best_i = i;
+        }
+    }
+    if lo > 0 || hi < segments {
+        for i in (0..lo).chain(hi..segments) {
+            let d = distance_to_segment(point, footsteps[i], footsteps[i + 1]);
+            if d < best {
+                best = d;
+                best_i = i;
+            }
+        }
+    }
+    *hint = best_i;
+    best
+}
+
+/// Distance from `p` to the segment `a`–`b`.
+pub fn distance_to_segment(p: Point2, a: Point2, b: Point2) -> f64 {
+    let ab = b - a;
+    let len2 = ab.norm_squared();
+    if len2 == 0.0 {
+        return p.distance(a);
+    }
+    let t = ((p - a).dot(ab) / len2).clamp(0.0, 1.0);
+    p.distance(a + ab * t)
+}
+
+/// Summary statistics of a sample of errors (m).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct ErrorStats {
+    /// Number of samples.
+    pub samples: usize,
+    /// Root mean square (m).
+    pub rms_m: f64,
+    /// 95th percentile (nearest rank, m).
+    pub p95_m: f64,
+    /// Maximum (m).
+    pub max_m: f64,
+}
+
+impl ErrorStats {
+    /// Statistics of `errors`; all zero for an empty sample. Non-finite values are
+    /// counted as samples and make every statistic non-finite, so they cannot hide.
+    pub fn from_errors(errors: &[f64]) -> Self {
+        if errors.is_empty() {
+            return Self { samples: 0, rms_m: 0.0, p95_m: 0.0, max_m: 0.0 };
+        }
+        if errors.iter().any(|e| !e.is_finite()) {
+            return Self { samples: errors.len(), rms_m: f64::NAN, p95_m: f64::NAN, max_m: f64::NAN };
+        }
+        let rms = (errors.iter().map(|e| e * e).sum::<f64>() / errors.len() as f64).sqrt();
+        let mut sorted = errors.to_vec();
+        sorted.sort_by(f64::total_cmp);
+        let rank = ((0.95 * sorted.len() as f64).ceil() as usize).clamp(1, sorted.len());
+        Self { samples: errors.len(), rms_m: rms, p95_m: sorted[rank - 1], max_m: sorted[sorted.len() - 1] }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn distance_to_an_l_shaped_polyline() {
+        let path = [Point2::new(0.0, 0.0), Point2::new(10.0, 0.0), Point2::new(10.0, 10.0)];
+        let mut hint = 0;
+        assert!((distance_to_polyline(Point2::new(5.0, 0.3), &path, &mut hint) - 0.3).abs() < 1e-12);
+        assert_eq!(hint, 0);
+        // Inside the corner: nearer the second leg.
+        assert!((distance_to_polyline(Point2::new(9.0, 5.0), &path, &mut hint) - 1.0).abs() < 1e-12);
+        assert_eq!(hint, 1);
+        // Cutting the corner is an error the metric must see.
+        assert!((distance_to_polyline(Point2::new(9.0, 1.0), &path, &mut hint) - 1.0).abs() < 1e-12);
+        assert_eq!(distance_to_polyline(Point2::ORIGIN, &[], &mut hint), f64::INFINITY);
+    }
+
+    #[test]
+    fn statistics_of_a_known_sample() {
+        let errors: Vec<f64> = (1..=100).map(|i| i as f64 / 100.0).collect();
+        let s = ErrorStats::from_errors(&errors);
+        assert_eq!(s.samples, 100);
+        assert!((s.p95_m - 0.95).abs() < 1e-12);
+        assert!((s.max_m - 1.0).abs() < 1e-12);
+        let rms = (errors.iter().map(|e| e * e).sum::<f64>() / 100.0).sqrt();
+        assert!((s.rms_m - rms).abs() < 1e-12);
+        assert!(ErrorStats::from_errors(&[0.1, f64::NAN]).rms_m.is_nan());
+    }
+}
