@@ -1,0 +1,243 @@
+//! Fresnel integrals and the generalised Fresnel integrals of Bertolazzi & Frego.
+//!
+//! The clothoid through `(x0, y0)` with angle `θ(s) = θ0 + κ0 s + κ′ s²/2` has
+//! `x(L) = x0 + L·X_0(κ′L², κ0 L, θ0)` and `y(L) = y0 + L·Y_0(κ′L², κ0 L, θ0)` where
+//!
+//! ```text
+//!   X_k(a, b, c) = ∫₀¹ τᵏ cos(a τ²/2 + b τ + c) dτ,   Y_k(a, b, c) = ∫₀¹ τᵏ sin(a τ²/2 + b τ + c) dτ.
+//! ```
+//!
+//! Two regimes keep full precision over the whole range:
+//! - `|a| ≥ 1` ("large a"): completing the square turns `X_0 + i Y_0` into a difference
+//!   of standard Fresnel integrals `C`, `S`; `X_1`, `X_2` follow from exact integration-by-
+//!   parts recurrences whose divisions by `a` are harmless because `|a| ≥ 1`.
+//! - `|a| < 1` ("small a"): expand `e^{i a τ²/2}` in powers of `a`; the terms are the
+//!   integrals `I_m(b) = ∫₀¹ τᵐ e^{i b τ} dτ`, computed by forward recursion for `m ≤ |b|`
+//!   and backward (Miller) recursion for `m > |b|`, the direction in which each is stable.
+//!
+//! `C` and `S` themselves use their power series for `|x| < 1.5` and the Laplace continued
+//! fraction of `erfc` (modified Lentz) beyond.
+
+mod complex;
+
+pub(crate) use complex::Complex;
+
+use std::f64::consts::{FRAC_PI_2, PI};
+
+/// Below this `|x|` the Fresnel power series is summed; above, the `erfc` continued fraction.
+const SERIES_X_MAX: f64 = 1.5;
+/// Below this `|a|` the generalised integrals use the small-`a` series.
+const SMALL_A_MAX: f64 = 1.0;
+/// Relative size of the last kept term of every series.
+const SERIES_EPS: f64 = 1e-17;
+/// The most terms of the small-`a` series (`(1/2)^16 / 16! ≈ 7e-19`).
+const MAX_A_TERMS: usize = 16;
+
+/// The Fresnel integrals `(C(x), S(x)) = ∫₀ˣ (cos, sin)(π t²/2) dt`.
+pub fn fresnel_cs(x: f64) -> (f64, f64) {
+    if !x.is_finite() {
+        if x.is_nan() {
+            return (f64::NAN, f64::NAN);
+        }
+        return (0.5f64.copysign(x), 0.5f64.copysign(x));
+    }
+    let ax = x.abs();
+    let (c, s) = if ax < SERIES_X_MAX {
+        fresnel_series(ax)
+    } else {
+        fresnel_continued_fraction(ax)
+    };
+    (c.copysign(x), s.copysign(x))
+}
+
+/// `C + iS = Σ_k (iπx²/2)^k / k! · x / (2k+1)`; the real parts are `C`, the imaginary `S`.
+fn fresnel_series(x: f64) -> (f64, f64) {
+    let z = FRAC_PI_2 * x * x;
+    let mut term = Complex::new(x, 0.0);
+    let mut sum = term;
+    for k in 1..60 {
+        term = term.mul_i().scale(z / k as f64);
+        let contribution = term.scale(1.0 / (2 * k + 1) as f64);
+        sum = sum + contribution;
+        if contribution.abs() < SERIES_EPS * sum.abs() {
+            break;
+        }
+    }
+    (sum.re, sum.im)
+}
+
+/// `C + iS = (1+i)/2 · (1 − erfc(z))` with `z = (√π/2)(1−i) x`, and `erfc` from its
+/// Laplace continued fraction `e^{−z²}/√π · 1/(z + (1/2)/(z + 1/(z + (3/2)/(z + …))))`.
+fn fresnel_continued_fraction(x: f64) -> (f64, f64) {
+    let half_sqrt_pi = 0.5 * PI.sqrt();
+    let z = Complex::new(half_sqrt_pi * x, -half_sqrt_pi * x);
+    // Modified Lentz: f = b0 + a1/(b1 + a2/(b2 + …)) with b_n = z, a_n = n/2.
+    let tiny = Complex::new(1e-300, 0.0);
+    let mut f = z;
+    let mut c = f;
+    let mut d = Complex::ZERO;
+    for n in 1..500 {
+        let a = 0.5 * n as f64;
+        d = z + d.scale(a);
+        if d.abs() < 1e-300 {
+            d = tiny;
+        }
+        d = d.recip();
+        c = z + c.recip().scale(a);
+        if c.abs() < 1e-300 {
+            c = tiny;
+        }
+        let delta = c * d;
+        f = f * delta;
+        if (delta - Complex::new(1.0, 0.0)).abs() < 1e-16 {
+            break;
+        }
+    }
+    // e^{−z²} = e^{iπx²/2}.
+    let erfc = Complex::cis(FRAC_PI_2 * x * x) / f.scale(PI.sqrt());
+    let one_minus = Complex::new(1.0 - erfc.re, -erfc.im);
+    let value = Complex::new(0.5, 0.5) * one_minus;
+    (value.re, value.im)
+}
+
+/// The generalised Fresnel integrals `X_k(a,b,c)`, `Y_k(a,b,c)` for `k = 0, 1, 2`.
+///
+/// Returns `([X_0, X_1, X_2], [Y_0, Y_1, Y_2])`. Accurate to a few ulps of the values'
+/// scale (≈ 1e-15) for `|a|` and `|b|` up to a few hundred; beyond that the phase
+/// `b²/(2a)` itself carries the rounding error of its arguments.
+pub fn generalized_fresnel(a: f64, b: f64, c: f64) -> ([f64; 3], [f64; 3]) {
+    let base = if a.abs() < SMALL_A_MAX {
+        small_a(a, b)
+    } else {
+        large_a(a, b)
+    };
+    let rot = Complex::cis(c);
+    let mut xs = [0.0; 3];
+    let mut ys = [0.0; 3];
+    for k in 0..3 {
+        let v = rot * base[k];
+        xs[k] = v.re;
+        ys[k] = v.im;
+    }
+    (xs, ys)
+}
+
+/// `X_0(a,b,c)` and `Y_0(a,b,c)` only (what evaluating a clothoid needs).
+pub fn generalized_fresnel_0(a: f64, b: f64, c: f64) -> (f64, f64) {
+    let v = if a.abs() < SMALL_A_MAX {
+        small_a_k0(a, b)
+    } else {
+        large_a(a, b)[0]
+    };
+    let w = Complex::cis(c) * v;
+    (w.re, w.im)
+}
+
+/// `X_k + i Y_k` at `c = 0`, `k = 0..2`, via standard Fresnel integrals (`|a| ≥ 1`).
+fn large_a(a: f64, b: f64) -> [Complex; 3] {
+    let sign = a.signum();
+    let abs_a = a.abs();
+    let z = (abs_a / PI).sqrt();
+    let ell = sign * b / (PI * abs_a).sqrt();
+    let (c_minus, s_minus) = fresnel_cs(ell);
+    let (c_plus, s_plus) = fresnel_cs(ell + z);
+    let eta = b * b / (2.0 * a);
+    let v0 = Complex::cis(-eta)
+        * Complex::new(c_plus - c_minus, sign * (s_plus - s_minus)).scale(1.0 / z);
+    let (sin_t, cos_t) = (0.5 * a + b).sin_cos();
+    // Integration by parts: a·(X_1 + iY_1) + b·(X_0 + iY_0) = sin θ1 + i(1 − cos θ1), and
+    // a·(X_2 + iY_2) + b·(X_1 + iY_1) = (sin θ1 − Y_0) + i(X_0 − cos θ1), θ1 = a/2 + b.
+    let v1 = Complex::new((sin_t - b * v0.re) / a, (1.0 - cos_t - b * v0.im) / a);
+    let v2 = Complex::new(
+        (sin_t - v0.im - b * v1.re) / a,
+        (v0.re - cos_t - b * v1.im) / a,
+    );
+    [v0, v1, v2]
+}
+
+/// Number of terms `N` of the small-`a` series with `(|a|/2)^N / N! < SERIES_EPS`.
+fn a_terms(a: f64) -> usize {
+    let h = 0.5 * a.abs();
+    let mut term = 1.0;
+    let mut n = 0;
+    while n < MAX_A_TERMS && term > SERIES_EPS {
+        n += 1;
+        term *= h / n as f64;
+    }
+    n
+}
+
+/// `I_m(b) = ∫₀¹ τᵐ e^{ibτ} dτ` for `m = 0..out.len()`, each in its stable direction.
+fn moments(b: f64, out: &mut [Complex]) {
+    let m_max = out.len() - 1;
+    let abs_b = b.abs();
+    let eb = Complex::cis(b);
+    // Forward recursion I_m = (e^{ib} − m I_{m−1}) / (ib) loses nothing while m ≤ |b|.
+    let forward_top = (abs_b.floor() as usize).min(m_max);
+    let half = 0.5 * b;
+    let sinc = if half.abs() < 1e-4 {
+        1.0 - half * half / 6.0
+    } else {
+        half.sin() / half
+    };
+    out[0] = Complex::cis(half).scale(sinc);
+    for m in 1..=forward_top {
+        let num = eb - out[m - 1].scale(m as f64);
+        // Division by i·b: (re + i im)/(i b) = (im − i re)/b.
+        out[m] = Complex::new(num.im / b, -num.re / b);
+    }
+    if forward_top == m_max {
+        return;
+    }
+    // Backward recursion I_{m−1} = (e^{ib} − ib I_m)/m shrinks errors while m > |b|; start
+    // high enough that the arbitrary start value has decayed below SERIES_EPS.
+    let mut top = m_max;
+    let mut decay = 1.0;
+    while decay > SERIES_EPS && top < m_max + 400 {
+        top += 1;
+        decay *= abs_b / top as f64;
+    }
+    let mut value = Complex::ZERO;
+    for m in (m_max + 1..=top).rev() {
+        value = (eb - value.mul_i().scale(b)).scale(1.0 / m as f64);
+    }
+    out[m_max] = value;
+    for m in (forward_top + 2..=m_max).rev() {
+        out[m - 1] = (eb - out[m].mul_i().scale(b)).scale(1.0 / m as f64);
+    }
+}
+
+/// `X_k + i Y_k` at `c = 0`, `k = 0..2`, by the series `Σ_n (ia/2)ⁿ/n! · I_{k+2n}(b)`.
+fn small_a(a: f64, b: f64) -> [Complex; 3] {
+    let n_terms = a_terms(a);
+    let mut buf = [Complex::ZERO; 3 + 2 * MAX_A_TERMS];
+    let m = &mut buf[..3 + 2 * n_terms];
+    moments(b, m);
+    let mut out = [Complex::ZERO; 3];
+    let mut coef = Complex::new(1.0, 0.0);
+    for n in 0..=n_terms {
+        for (k, o) in out.iter_mut().enumerate() {
+            *o = *o + coef * m[k + 2 * n];
+        }
+        coef = coef.mul_i().scale(0.5 * a / (n + 1) as f64);
+    }
+    out
+}
+
+/// `X_0 + i Y_0` at `c = 0` by the small-`a` series.
+fn small_a_k0(a: f64, b: f64) -> Complex {
+    let n_terms = a_terms(a);
+    let mut buf = [Complex::ZERO; 1 + 2 * MAX_A_TERMS];
+    let m = &mut buf[..1 + 2 * n_terms];
+    moments(b, m);
+    let mut out = Complex::ZERO;
+    let mut coef = Complex::new(1.0, 0.0);
+    for n in 0..=n_terms {
+        out = out + coef * m[2 * n];
+        coef = coef.mul_i().scale(0.5 * a / (n + 1) as f64);
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests;
