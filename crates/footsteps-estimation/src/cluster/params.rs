@@ -1,0 +1,108 @@
+use serde::{Deserialize, Serialize};
+
+use super::ClusterError;
+
+/// Tuning of [`super::LaserClusterer`]. The defaults suit both an RPLidar A3 (0.3° beams,
+/// 25 m) and the real bag's LIDAR (768 beams over ±2.36 rad, 11 m), for people at 0.5–8 m.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
+pub struct ClusterParams {
+    /// Largest distance (m) between two consecutive returns of one object when no beam
+    /// lies between them. Default 0.10 m. Raise it when objects break up into pieces;
+    /// lower it when a leg fuses with the wall behind it.
+    pub join_distance_m: f64,
+    /// Extra join distance per unit of arc between the two returns, as a multiple of
+    /// `range · |angle_increment| · (skipped + 1)`. Default 1.5. Far away the spacing of
+    /// neighbouring returns grows with the range, so a fixed threshold alone would split
+    /// distant objects; 0 disables the growth.
+    pub join_range_factor: f64,
+    /// How many invalid (dropped) beams may lie inside one object. Default 3. Raise it for
+    /// sensors with many dropouts on dark clothing.
+    pub max_skipped_beams: usize,
+    /// Minimum richness: the fewest returns a cluster must have to be kept. Default 3.
+    /// A 12 cm leg at 8 m spans about 2.5 beams of 0.3°, so higher values lose far legs.
+    pub min_points: usize,
+    /// Optional lower range limit (m) on top of the scan's own `range_min`. Default 0.0.
+    pub min_range_m: f64,
+    /// Optional upper range limit (m) on top of the scan's own `range_max`. Default
+    /// infinity (use the scan's limit).
+    pub max_range_m: f64,
+    /// Widest cluster (m, first-to-last return) that may be a leg. Default 0.30 m.
+    pub max_leg_width_m: f64,
+    /// Largest distance (m) between two leg centroids that are merged into one person
+    /// (the body width plus a stride). Default 0.55 m.
+    pub max_leg_pair_distance_m: f64,
+    /// Widest single cluster (m) still reported as a person candidate (a person whose legs
+    /// fuse into one segment, or a person in a long coat). Default 0.80 m.
+    pub max_person_width_m: f64,
+    /// How many clusters ahead in scan order the leg merger looks for a partner. Default 2
+    /// (one small clutter cluster may lie between two legs). Keeps merging O(n).
+    pub leg_search_window: usize,
+}
+
+impl Default for ClusterParams {
+    fn default() -> Self {
+        Self {
+            join_distance_m: 0.10,
+            join_range_factor: 1.5,
+            max_skipped_beams: 3,
+            min_points: 3,
+            min_range_m: 0.0,
+            max_range_m: f64::INFINITY,
+            max_leg_width_m: 0.30,
+            max_leg_pair_distance_m: 0.55,
+            max_person_width_m: 0.80,
+            leg_search_window: 2,
+        }
+    }
+}
+
+impl ClusterParams {
+    /// Checks every field's domain, naming the first offending field.
+    pub fn validate(&self) -> Result<(), ClusterError> {
+        let positive = [
+            ("join_distance_m", self.join_distance_m),
+            ("max_leg_width_m", self.max_leg_width_m),
+            ("max_leg_pair_distance_m", self.max_leg_pair_distance_m),
+            ("max_person_width_m", self.max_person_width_m),
+        ];
+        for (field, value) in positive {
+            if !(value.is_finite() && value > 0.0) {
+                return Err(ClusterError::InvalidParameter {
+                    field,
+                    value,
+                    reason: "must be finite and positive",
+                });
+            }
+        }
+        if !(self.join_range_factor.is_finite() && self.join_range_factor >= 0.0) {
+            return Err(ClusterError::InvalidParameter {
+                field: "join_range_factor",
+                value: self.join_range_factor,
+                reason: "must be finite and non-negative",
+            });
+        }
+        if !(self.min_range_m.is_finite() && self.min_range_m >= 0.0) {
+            return Err(ClusterError::InvalidParameter {
+                field: "min_range_m",
+                value: self.min_range_m,
+                reason: "must be finite and non-negative",
+            });
+        }
+        if self.max_range_m.is_nan() || self.max_range_m <= self.min_range_m {
+            return Err(ClusterError::InvalidParameter {
+                field: "max_range_m",
+                value: self.max_range_m,
+                reason: "must exceed min_range_m",
+            });
+        }
+        if self.min_points == 0 {
+            return Err(ClusterError::InvalidParameter {
+                field: "min_points",
+                value: 0.0,
+                reason: "must be at least 1",
+            });
+        }
+        Ok(())
+    }
+}
