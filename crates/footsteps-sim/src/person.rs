@@ -1,0 +1,369 @@
+//! People: the leader and the pedestrians, walking scripted routes with human-like
+//! unicycle dynamics (smooth, rate-limited heading; accelerations of a fraction of g;
+//! slowing into sharp turns and before stops), a gait phase that swings two legs for the
+//! LIDAR and a lateral sway of the upper body, as the head-mounted OptiTrack markers of the
+//! paper's Fig. 7 show.
+
+use footsteps_core::{Point2, Pose2, Timestamp, Twist, angle_diff, unicycle_step_exact};
+use serde::{Deserialize, Serialize};
+use std::f64::consts::{FRAC_PI_2, PI, TAU};
+
+/// Identifies a simulated person: 0 is the leader, pedestrians count from 1 in scenario order.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize, Deserialize)]
+#[serde(transparent)]
+pub struct PersonId(pub u32);
+
+impl PersonId {
+    /// The leader.
+    pub const LEADER: Self = Self(0);
+
+    /// Whether this is the leader.
+    pub fn is_leader(self) -> bool {
+        self == Self::LEADER
+    }
+}
+
+/// One waypoint of a scripted route.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Waypoint {
+    /// Where to walk to, in ⟨W⟩ (m).
+    pub position: Point2,
+    /// Cruise speed on the way there (m/s).
+    pub speed_m_s: f64,
+    /// Standing time on arrival (s); 0 walks through the waypoint without stopping.
+    pub stop_s: f64,
+}
+
+/// How a person moves.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub enum Behaviour {
+    /// Walk the waypoints in order, then stand at the last one (or vanish).
+    Route(Vec<Waypoint>),
+    /// Keep a fixed offset in the leader's frame (x ahead, y left), e.g. walking alongside
+    /// (`[0, 0.8]`) or just behind the leader's shoulder.
+    Alongside {
+        /// Offset from the leader's pose, in the leader's frame (m).
+        offset_in_leader: Point2,
+    },
+}
+
+/// Body, gait and walking dynamics of a person.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct WalkerParams {
+    /// Turn-rate limit (rad/s). Default 1.8: people turn a corner in about a second.
+    pub max_turn_rate_rad_s: f64,
+    /// Heading gain toward the next waypoint (1/s). Default 2.5; larger cuts corners less.
+    pub heading_gain: f64,
+    /// Acceleration when speeding up (m/s²). Default 0.7.
+    pub accel_m_s2: f64,
+    /// Deceleration when slowing down (m/s²). Default 1.0.
+    pub decel_m_s2: f64,
+    /// A pass-through waypoint counts as reached within this distance (m). Default 0.35.
+    pub arrive_radius_m: f64,
+    /// Length of one stride, two steps (m). Default 1.3.
+    pub stride_length_m: f64,
+    /// Amplitude of the upper body's lateral sway (m), one period per stride. Default 0.03.
+    pub sway_amplitude_m: f64,
+    /// Lateral distance between the two legs' centres (m). Default 0.2.
+    pub leg_spacing_m: f64,
+    /// Radius of a leg at LIDAR height (m). Default 0.06.
+    pub leg_radius_m: f64,
+    /// Peak-to-peak fore-aft swing of a leg at cruise speed (m). Default 0.35.
+    pub leg_swing_m: f64,
+    /// Radius of the body cylinder the camera sees and the robot can hit (m). Default 0.225.
+    pub body_radius_m: f64,
+    /// Height of the person (m). Default 1.75.
+    pub height_m: f64,
+}
+
+impl Default for WalkerParams {
+    fn default() -> Self {
+        Self {
+            max_turn_rate_rad_s: 1.8,
+            heading_gain: 2.5,
+            accel_m_s2: 0.7,
+            decel_m_s2: 1.0,
+            arrive_radius_m: 0.35,
+            stride_length_m: 1.3,
+            sway_amplitude_m: 0.03,
+            leg_spacing_m: 0.2,
+            leg_radius_m: 0.06,
+            leg_swing_m: 0.35,
+            body_radius_m: 0.225,
+            height_m: 1.75,
+        }
+    }
+}
+
+/// The true state of one person at one instant.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct PersonTruth {
+    /// Who.
+    pub id: PersonId,
+    /// The walking pose in ⟨W⟩: the centre between the feet, heading along the walk. This
+    /// smooth curve is "the footsteps" the robot must follow.
+    pub pose: Pose2,
+    /// Walking speed (m/s).
+    pub speed_m_s: f64,
+    /// The upper body's centre in ⟨W⟩, swaying laterally around `pose` with the gait.
+    pub body: Point2,
+    /// Centres of the left and right legs at LIDAR height, in ⟨W⟩.
+    pub legs: [Point2; 2],
+    /// Body cylinder radius (m).
+    pub body_radius_m: f64,
+    /// Leg radius (m).
+    pub leg_radius_m: f64,
+    /// Height (m).
+    pub height_m: f64,
+}
+
+/// A foot placement of the leader (heel strike), for plots and error metrics.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Footstep {
+    /// When the foot landed.
+    pub stamp: Timestamp,
+    /// Where, in ⟨W⟩.
+    pub position: Point2,
+    /// Left (true) or right foot.
+    pub left: bool,
+}
+
+/// A walking person's evolving state.
+#[derive(Debug, Clone)]
+pub(crate) struct Walker {
+    pub(crate) id: PersonId,
+    pub(crate) params: WalkerParams,
+    pub(crate) pose: Pose2,
+    pub(crate) speed: f64,
+    phase: f64,
+    behaviour: Behaviour,
+    next: usize,
+    stand_until_s: f64,
+    start_s: f64,
+    hidden_before_start: bool,
+    vanish_at_end: bool,
+    finished: bool,
+}
+
+/// What happened to a walker during a step.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum WalkerEvent {
+    /// A heel strike, left foot if true.
+    Footfall(bool),
+    /// The route ended.
+    Finished,
+}
+
+impl Walker {
+    pub(crate) fn new(
+        id: PersonId,
+        params: WalkerParams,
+        start: Pose2,
+        behaviour: Behaviour,
+        start_s: f64,
+        hidden_before_start: bool,
+        vanish_at_end: bool,
+    ) -> Self {
+        Self {
+            id,
+            params,
+            pose: start,
+            speed: 0.0,
+            phase: 0.0,
+            behaviour,
+            next: 0,
+            stand_until_s: start_s,
+            start_s,
+            hidden_before_start,
+            vanish_at_end,
+            finished: false,
+        }
+    }
+
+    /// Whether the person is in the world (sensed, collidable) at time `t_s`.
+    pub(crate) fn present(&self, t_s: f64) -> bool {
+        let hidden = self.hidden_before_start && t_s < self.start_s;
+        let gone = self.finished && self.vanish_at_end;
+        !(hidden || gone)
+    }
+
+    /// Whether the route is done.
+    pub(crate) fn finished(&self) -> bool {
+        self.finished
+    }
+
+    /// The twist the person walks with.
+    fn steer(&mut self, t_s: f64, leader: Option<&PersonTruth>) -> (Twist, bool) {
+        let p = &self.params;
+        if t_s < self.stand_until_s {
+            return (Twist::new(0.0, 0.0), false);
+        }
+        match &self.behaviour {
+            Behaviour::Route(route) => {
+                let Some(wp) = route.get(self.next).copied() else {
+                    let finished_now = !self.finished;
+                    self.finished = true;
+                    return (Twist::new(0.0, 0.0), finished_now);
+                };
+                let to = wp.position - self.pose.position();
+                let dist = to.norm();
+                let stops = wp.stop_s > 0.0 || self.next + 1 == route.len();
+                let reached = if stops {
+                    dist < 0.15
+                } else {
+                    dist < p.arrive_radius_m
+                };
+                if reached {
+                    self.next += 1;
+                    if stops {
+                        self.stand_until_s = t_s + wp.stop_s;
+                    }
+                    return self.steer(t_s, leader);
+                }
+                let err = angle_diff(to.angle(), self.pose.theta);
+                let mut v_des = wp.speed_m_s * 0.5 * (1.0 + err.cos());
+                if stops {
+                    v_des = v_des.min((2.0 * p.decel_m_s2 * (dist - 0.1).max(0.0)).sqrt());
+                }
+                let omega =
+                    (p.heading_gain * err).clamp(-p.max_turn_rate_rad_s, p.max_turn_rate_rad_s);
+                (Twist::new(v_des, omega), false)
+            }
+            Behaviour::Alongside { offset_in_leader } => {
+                let Some(leader) = leader else {
+                    return (Twist::ZERO, false);
+                };
+                let target = leader.pose * *offset_in_leader;
+                let velocity = leader.pose.heading() * leader.speed_m_s
+                    + (target - self.pose.position()) * 1.0;
+                let v_des = velocity.norm().min(1.8);
+                let err = if v_des > 0.05 {
+                    angle_diff(velocity.angle(), self.pose.theta)
+                } else {
+                    0.0
+                };
+                let omega =
+                    (p.heading_gain * err).clamp(-p.max_turn_rate_rad_s, p.max_turn_rate_rad_s);
+                (Twist::new(v_des * 0.5 * (1.0 + err.cos()), omega), false)
+            }
+        }
+    }
+
+    /// Advances the walker by `dt`; `leader` is the leader's truth at the step start (for
+    /// `Alongside` walkers).
+    pub(crate) fn advance(
+        &mut self,
+        t_s: f64,
+        dt: f64,
+        leader: Option<&PersonTruth>,
+    ) -> Vec<WalkerEvent> {
+        let mut events = Vec::new();
+        let (twist, finished_now) = self.steer(t_s, leader);
+        if finished_now {
+            events.push(WalkerEvent::Finished);
+        }
+        let p = &self.params;
+        let dv = twist.v - self.speed;
+        let limit = if dv > 0.0 { p.accel_m_s2 } else { p.decel_m_s2 } * dt;
+        self.speed = (self.speed + dv.clamp(-limit, limit)).max(0.0);
+        let before = self.phase;
+        self.pose = unicycle_step_exact(self.pose, Twist::new(self.speed, twist.omega), dt);
+        self.phase += TAU * self.speed * dt / p.stride_length_m;
+        // Heel strikes happen where a leg is furthest forward: phase ≡ π/2 (left) or 3π/2.
+        let strikes = |phase: f64| ((phase - FRAC_PI_2) / PI).floor();
+        if strikes(self.phase) > strikes(before) {
+            let k = strikes(self.phase) as i64;
+            events.push(WalkerEvent::Footfall(k.rem_euclid(2) == 0));
+        }
+        events
+    }
+
+    /// The person's truth now.
+    pub(crate) fn truth(&self) -> PersonTruth {
+        let p = &self.params;
+        // Legs swing fully at 1 m/s and stand together when still.
+        let amplitude = (self.speed / 1.0).min(1.0);
+        let along = 0.5 * p.leg_swing_m * self.phase.sin() * amplitude;
+        let sway = p.sway_amplitude_m * self.phase.sin() * (self.speed / 0.5).min(1.0);
+        PersonTruth {
+            id: self.id,
+            pose: self.pose,
+            speed_m_s: self.speed,
+            body: self.pose * Point2::new(0.0, sway),
+            legs: [
+                self.pose * Point2::new(along, 0.5 * p.leg_spacing_m),
+                self.pose * Point2::new(-along, -0.5 * p.leg_spacing_m),
+            ],
+            body_radius_m: p.body_radius_m,
+            leg_radius_m: p.leg_radius_m,
+            height_m: p.height_m,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn walk(route: Vec<Waypoint>, seconds: f64) -> (Walker, Vec<PersonTruth>) {
+        let mut w = Walker::new(
+            PersonId::LEADER,
+            WalkerParams::default(),
+            Pose2::IDENTITY,
+            Behaviour::Route(route),
+            1.0,
+            false,
+            false,
+        );
+        let mut out = Vec::new();
+        let dt = 0.01;
+        for k in 0..(seconds / dt) as usize {
+            w.advance(k as f64 * dt, dt, None);
+            out.push(w.truth());
+        }
+        (w, out)
+    }
+
+    #[test]
+    fn a_walker_waits_reaches_cruise_speed_turns_smoothly_and_stops_at_the_end() {
+        let route = vec![
+            Waypoint {
+                position: Point2::new(8.0, 0.0),
+                speed_m_s: 1.2,
+                stop_s: 0.0,
+            },
+            Waypoint {
+                position: Point2::new(8.0, 6.0),
+                speed_m_s: 1.2,
+                stop_s: 0.0,
+            },
+        ];
+        let (w, truth) = walk(route, 25.0);
+        assert!(
+            truth[90].pose.position().norm() < 1e-12,
+            "stands still before its start time"
+        );
+        let max_speed = truth.iter().map(|t| t.speed_m_s).fold(0.0, f64::max);
+        assert!((max_speed - 1.2).abs() < 1e-9, "{max_speed}");
+        assert!(w.finished());
+        let end = truth.last().unwrap().pose.position();
+        assert!(end.distance(Point2::new(8.0, 6.0)) < 0.16, "{end:?}");
+        for pair in truth.windows(2) {
+            let dtheta = angle_diff(pair[1].pose.theta, pair[0].pose.theta).abs();
+            assert!(
+                dtheta <= 1.8 * 0.01 + 1e-12,
+                "turn-rate limit violated: {dtheta}"
+            );
+        }
+        // The legs swing around the walking pose and the body sways by a few centimetres.
+        let mid = &truth[500];
+        let leg_mid = (mid.legs[0] + mid.legs[1]) * 0.5;
+        assert!(leg_mid.distance(mid.pose.position()) < 1e-9);
+        let sway = truth
+            .iter()
+            .map(|t| t.body.distance(t.pose.position()))
+            .fold(0.0, f64::max);
+        assert!((0.025..=0.031).contains(&sway), "{sway}");
+    }
+}

@@ -1,0 +1,654 @@
+//! The simulator: one synchronous `step` per physics tick that moves every body, detects
+//! collisions and samples the sensors that became due.
+
+use crate::appearance::{Jitter, clutter_crops, jittered};
+use crate::error::SimError;
+use crate::geometry::{Circle, Segment, point_in_polygon};
+use crate::map::SimMap;
+use crate::person::{Footstep, PersonId, PersonTruth, Walker, WalkerEvent};
+use crate::robot::{Footprint, Robot};
+use crate::scenario::{ExpectedEvent, ObstacleShape, Scenario};
+use crate::sensors::SensorMounts;
+use crate::sensors::camera::{CameraModel, CameraScene, CameraTruth};
+use crate::sensors::lidar::LidarModel;
+use crate::sensors::odometry::OdometryModel;
+use footsteps_core::{CameraIntrinsics, Message, Pose2, Timestamp, Twist};
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+use serde::{Deserialize, Serialize};
+use std::collections::{BTreeMap, BTreeSet};
+
+/// A pose at a time.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct TimedPose {
+    /// When.
+    pub stamp: Timestamp,
+    /// The pose in ⟨W⟩.
+    pub pose: Pose2,
+}
+
+/// The true state of the world after a step.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct GroundTruth {
+    /// Time of this state.
+    pub stamp: Timestamp,
+    /// `world_from_robot`.
+    pub robot: Pose2,
+    /// The robot's realised body twist.
+    pub robot_twist: Twist,
+    /// `world_from_odom`: how far the odometry frame has drifted from ⟨W⟩.
+    pub world_from_odom: Pose2,
+    /// The leader.
+    pub leader: PersonTruth,
+    /// The pedestrians present in the world, in scenario order.
+    pub pedestrians: Vec<PersonTruth>,
+}
+
+/// What the robot ran into.
+#[derive(Debug, Clone, PartialEq, Eq, PartialOrd, Ord, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum CollisionTarget {
+    /// A wall of the map.
+    Wall,
+    /// An obstacle, by name.
+    Obstacle(String),
+    /// A person.
+    Person(PersonId),
+}
+
+/// Something that happened during a step.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum SimEvent {
+    /// The robot's footprint began touching something. For walls and obstacles (with
+    /// `stop_on_collision`) the motion was refused and the robot stopped.
+    Collision {
+        /// When.
+        stamp: Timestamp,
+        /// What.
+        target: CollisionTarget,
+        /// The robot's pose at contact.
+        robot: Pose2,
+    },
+    /// An obstacle appeared.
+    ObstacleAppeared {
+        /// When.
+        stamp: Timestamp,
+        /// Which.
+        name: String,
+    },
+    /// An obstacle went away.
+    ObstacleVanished {
+        /// When.
+        stamp: Timestamp,
+        /// Which.
+        name: String,
+    },
+    /// A pedestrian entered the world.
+    PersonAppeared {
+        /// When.
+        stamp: Timestamp,
+        /// Who.
+        id: PersonId,
+    },
+    /// A pedestrian left the world.
+    PersonVanished {
+        /// When.
+        stamp: Timestamp,
+        /// Who.
+        id: PersonId,
+    },
+    /// The leader reached the end of the route.
+    LeaderRouteFinished {
+        /// When.
+        stamp: Timestamp,
+    },
+    /// The command was not finite and was replaced by a stop.
+    InvalidCommand {
+        /// When.
+        stamp: Timestamp,
+    },
+}
+
+/// Everything one step produced.
+#[derive(Debug, Clone)]
+pub struct StepOutput {
+    /// The time at the end of the step.
+    pub stamp: Timestamp,
+    /// Sensor messages that became due during the step, ordered by stamp (odometry, then
+    /// scan, then camera at equal stamps).
+    pub messages: Vec<Message>,
+    /// The true state at `stamp`.
+    pub truth: GroundTruth,
+    /// The truth behind each `Message::People` in `messages`, in the same order.
+    pub camera_truth: Vec<CameraTruth>,
+    /// Collisions and other happenings.
+    pub events: Vec<SimEvent>,
+}
+
+/// A periodic sensor schedule: due times `first + k·period`, fired at the first physics
+/// tick at or after each.
+#[derive(Debug, Clone)]
+struct Schedule {
+    enabled: bool,
+    first_ns: i64,
+    period_ns: f64,
+    k: u64,
+}
+
+impl Schedule {
+    fn new(enabled: bool, rate_hz: f64, first_s: f64) -> Self {
+        Self {
+            enabled,
+            first_ns: (first_s * 1e9).round() as i64,
+            period_ns: 1e9 / rate_hz,
+            k: 0,
+        }
+    }
+
+    fn due(&self) -> i64 {
+        self.first_ns + (self.k as f64 * self.period_ns).round() as i64
+    }
+
+    /// Whether the sensor fires at `now`; skips every due time already passed, so a rate
+    /// above the physics rate is capped at one message per step.
+    fn fire(&mut self, now_ns: i64) -> bool {
+        if !self.enabled || self.due() > now_ns {
+            return false;
+        }
+        while self.due() <= now_ns {
+            self.k += 1;
+        }
+        true
+    }
+}
+
+/// The simulated world: build it from a [`Scenario`] and a seed, then call
+/// [`Simulator::step`] with the robot's command once per physics tick.
+#[derive(Debug, Clone)]
+pub struct Simulator {
+    scenario: Scenario,
+    seed: u64,
+    dt: f64,
+    dt_ns: i64,
+    steps: i64,
+    time: Timestamp,
+    robot: Robot,
+    leader: Walker,
+    pedestrians: Vec<Walker>,
+    present: Vec<bool>,
+    lidar: LidarModel,
+    camera: CameraModel,
+    odometry: OdometryModel,
+    lidar_schedule: Schedule,
+    camera_schedule: Schedule,
+    odometry_schedule: Schedule,
+    obstacle_active: Vec<bool>,
+    obstacle_segments: Vec<Segment>,
+    obstacle_circles: Vec<Circle>,
+    contacts: BTreeSet<CollisionTarget>,
+    leader_trajectory: Vec<TimedPose>,
+    robot_trajectory: Vec<TimedPose>,
+    footsteps: Vec<Footstep>,
+    scratch_circles: Vec<Circle>,
+}
+
+/// RNG stream numbers, fixed so that adding a sensor never changes another's noise.
+const STREAM_LIDAR: u64 = 1;
+const STREAM_CAMERA: u64 = 2;
+const STREAM_ODOMETRY: u64 = 3;
+const STREAM_APPEARANCE: u64 = 4;
+
+fn stream(seed: u64, k: u64) -> ChaCha8Rng {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    rng.set_stream(k);
+    rng
+}
+
+impl Simulator {
+    /// Builds the world of `scenario` with its noise drawn from `seed` (ChaCha8). The same
+    /// scenario and seed always give the same run.
+    pub fn new(scenario: &Scenario, seed: u64) -> Result<Self, SimError> {
+        scenario.validate()?;
+        let s = scenario.clone();
+        let dt = s.physics_dt_s;
+        let dt_ns = ((dt * 1e9).round() as i64).max(1);
+        let walker = |id: PersonId, p: &crate::scenario::PersonSpec| {
+            Walker::new(
+                id,
+                p.params.clone(),
+                p.start,
+                p.behaviour.clone(),
+                p.start_time_s,
+                p.hidden_before_start,
+                p.vanish_at_end,
+            )
+        };
+        let leader = walker(PersonId::LEADER, &s.leader);
+        let pedestrians: Vec<Walker> = s
+            .pedestrians
+            .iter()
+            .enumerate()
+            .map(|(i, p)| walker(PersonId(i as u32 + 1), p))
+            .collect();
+        let present = pedestrians.iter().map(|w| w.present(0.0)).collect();
+        let c = &s.sensors.camera;
+        let jitter = Jitter {
+            scale: c.crop_scale_jitter,
+            brightness: c.crop_brightness_jitter,
+            variants: c.crop_variants,
+        };
+        let mut appearance_rng = stream(seed, STREAM_APPEARANCE);
+        let mut crops = BTreeMap::new();
+        let people = std::iter::once(&s.leader).chain(s.pedestrians.iter());
+        for (i, spec) in people.enumerate() {
+            if let Some(source) = spec
+                .appearance
+                .as_deref()
+                .and_then(|id| s.appearance.crops(id))
+            {
+                crops.insert(
+                    PersonId(i as u32),
+                    jittered(source, jitter, &mut appearance_rng),
+                );
+            }
+        }
+        let clutter = if s.appearance.is_empty() {
+            Vec::new()
+        } else {
+            clutter_crops(4, &mut appearance_rng)
+        };
+        let lidar = LidarModel::new(s.sensors.lidar.clone(), stream(seed, STREAM_LIDAR));
+        let camera = CameraModel::new(c.clone(), stream(seed, STREAM_CAMERA), crops, clutter);
+        let odometry =
+            OdometryModel::new(s.sensors.odometry.clone(), stream(seed, STREAM_ODOMETRY));
+        let l = &s.sensors.lidar;
+        let lidar_schedule = Schedule::new(l.enabled, l.rate_hz, l.first_scan_s);
+        let camera_schedule = Schedule::new(
+            c.enabled,
+            c.rate_hz,
+            c.first_frame_s.unwrap_or(1.0 / c.rate_hz),
+        );
+        let o = &s.sensors.odometry;
+        let odometry_schedule = Schedule::new(o.enabled, o.rate_hz, 1.0 / o.rate_hz);
+        let robot = Robot::new(s.robot.params.clone(), s.robot.start);
+        let obstacle_active = vec![false; s.obstacles.len()];
+        let mut sim = Self {
+            seed,
+            dt,
+            dt_ns,
+            steps: 0,
+            time: Timestamp::ZERO,
+            robot,
+            leader,
+            pedestrians,
+            present,
+            lidar,
+            camera,
+            odometry,
+            lidar_schedule,
+            camera_schedule,
+            odometry_schedule,
+            obstacle_active,
+            obstacle_segments: Vec::new(),
+            obstacle_circles: Vec::new(),
+            contacts: BTreeSet::new(),
+            leader_trajectory: Vec::new(),
+            robot_trajectory: Vec::new(),
+            footsteps: Vec::new(),
+            scratch_circles: Vec::new(),
+            scenario: s,
+        };
+        let _ = sim.update_obstacles(Timestamp::ZERO);
+        sim.leader_trajectory.push(TimedPose {
+            stamp: Timestamp::ZERO,
+            pose: sim.leader.pose,
+        });
+        sim.robot_trajectory.push(TimedPose {
+            stamp: Timestamp::ZERO,
+            pose: sim.robot.pose,
+        });
+        Ok(sim)
+    }
+
+    /// Advances the world by one physics step with the robot's `command` (clamped and
+    /// slewed by the robot's limits) and returns what became due.
+    pub fn step(&mut self, command: Twist) -> StepOutput {
+        let t0_s = self.time.as_secs_f64();
+        self.steps += 1;
+        let now = Timestamp::from_nanos(self.steps * self.dt_ns);
+        let mut events = Vec::new();
+        if !command.is_finite() {
+            events.push(SimEvent::InvalidCommand { stamp: now });
+        }
+
+        // People move first, from their state at the step start.
+        let leader_before = self.leader.truth();
+        for ev in self.leader.advance(t0_s, self.dt, None) {
+            match ev {
+                WalkerEvent::Footfall(left) => {
+                    let legs = self.leader.truth().legs;
+                    let position = if left { legs[0] } else { legs[1] };
+                    self.footsteps.push(Footstep {
+                        stamp: now,
+                        position,
+                        left,
+                    });
+                }
+                WalkerEvent::Finished => events.push(SimEvent::LeaderRouteFinished { stamp: now }),
+            }
+        }
+        let t1_s = now.as_secs_f64();
+        for (w, present) in self.pedestrians.iter_mut().zip(self.present.iter_mut()) {
+            w.advance(t0_s, self.dt, Some(&leader_before));
+            let is = w.present(t1_s);
+            if is != *present {
+                events.push(if is {
+                    SimEvent::PersonAppeared {
+                        stamp: now,
+                        id: w.id,
+                    }
+                } else {
+                    SimEvent::PersonVanished {
+                        stamp: now,
+                        id: w.id,
+                    }
+                });
+                *present = is;
+            }
+        }
+        events.extend(self.update_obstacles(now));
+
+        // The robot moves unless a bumper stops it.
+        let twist = self.robot.realised_twist(command, self.dt);
+        let candidate = self.robot.predicted_pose(twist, self.dt);
+        let mut touching = self.static_contacts(candidate);
+        let blocked = !touching.is_empty()
+            && self.robot.params.stop_on_collision
+            && self.static_contacts(self.robot.pose).is_empty();
+        if blocked {
+            self.robot.twist = Twist::ZERO;
+        } else {
+            self.robot.pose = candidate;
+            self.robot.twist = twist;
+        }
+        self.odometry.integrate(self.robot.twist, self.dt);
+        self.time = now;
+
+        let truth = self.truth();
+        let fp = self.robot.params.footprint;
+        for p in std::iter::once(&truth.leader).chain(truth.pedestrians.iter()) {
+            if fp.hits_circle(self.robot.pose, &Circle::new(p.body, p.body_radius_m)) {
+                touching.insert(CollisionTarget::Person(p.id));
+            }
+        }
+        for target in touching.difference(&self.contacts) {
+            events.push(SimEvent::Collision {
+                stamp: now,
+                target: target.clone(),
+                robot: self.robot.pose,
+            });
+        }
+        self.contacts = touching;
+        self.leader_trajectory.push(TimedPose {
+            stamp: now,
+            pose: truth.leader.pose,
+        });
+        self.robot_trajectory.push(TimedPose {
+            stamp: now,
+            pose: truth.robot,
+        });
+
+        let mut messages = Vec::new();
+        let mut camera_truth = Vec::new();
+        let now_ns = now.nanos();
+        if self.odometry_schedule.fire(now_ns) {
+            messages.push(Message::Odometry(self.odometry.message(now)));
+        }
+        if self.lidar_schedule.fire(now_ns) {
+            let world_from_lidar = self.robot.pose * self.scenario.sensors.mounts.robot_from_lidar;
+            self.scratch_circles.clear();
+            for p in std::iter::once(&truth.leader).chain(truth.pedestrians.iter()) {
+                self.scratch_circles
+                    .extend(p.legs.iter().map(|&c| Circle::new(c, p.leg_radius_m)));
+            }
+            self.scratch_circles
+                .extend_from_slice(&self.obstacle_circles);
+            let segments: [&[Segment]; 2] = [self.scenario.map.segments(), &self.obstacle_segments];
+            messages.push(Message::Scan(self.lidar.scan(
+                now,
+                world_from_lidar,
+                &segments,
+                &self.scratch_circles,
+            )));
+        }
+        if self.camera_schedule.fire(now_ns) {
+            let mut people = Vec::with_capacity(1 + truth.pedestrians.len());
+            people.push(truth.leader.clone());
+            people.extend(truth.pedestrians.iter().cloned());
+            let scene = CameraScene {
+                world_from_robot: self.robot.pose,
+                mounts: &self.scenario.sensors.mounts,
+                people: &people,
+                map: &self.scenario.map,
+                obstacle_segments: &self.obstacle_segments,
+                obstacle_circles: &self.obstacle_circles,
+            };
+            let (obs, labels) = self.camera.observe(now, &scene);
+            messages.push(Message::People(obs));
+            camera_truth.push(labels);
+        }
+        StepOutput {
+            stamp: now,
+            messages,
+            truth,
+            camera_truth,
+            events,
+        }
+    }
+
+    /// Static things (walls, active obstacles) the footprint at `pose` touches.
+    fn static_contacts(&self, pose: Pose2) -> BTreeSet<CollisionTarget> {
+        let mut out = BTreeSet::new();
+        let fp = self.robot.params.footprint;
+        let map = &self.scenario.map;
+        let hit_wall = match fp {
+            Footprint::Circle { radius_m } => map
+                .index()
+                .any_within(map.segments(), pose.position(), radius_m)
+                .is_some(),
+            Footprint::Rectangle { .. } => {
+                let r = fp.bounding_radius();
+                let p = pose.position();
+                let mut ids = Vec::new();
+                map.index().candidates(
+                    footsteps_core::Point2::new(p.x - r, p.y - r),
+                    footsteps_core::Point2::new(p.x + r, p.y + r),
+                    &mut ids,
+                );
+                ids.iter()
+                    .any(|&id| fp.hits_segment(pose, &map.segments()[id as usize]))
+            }
+        };
+        if hit_wall {
+            out.insert(CollisionTarget::Wall);
+        }
+        for (o, _) in self
+            .scenario
+            .obstacles
+            .iter()
+            .zip(&self.obstacle_active)
+            .filter(|(_, a)| **a)
+        {
+            let hit = match &o.shape {
+                ObstacleShape::Polygon(points) => {
+                    point_in_polygon(pose.position(), points)
+                        || o.segments().iter().any(|s| fp.hits_segment(pose, s))
+                }
+                ObstacleShape::Circle(c) => fp.hits_circle(pose, c),
+            };
+            if hit {
+                out.insert(CollisionTarget::Obstacle(o.name.clone()));
+            }
+        }
+        out
+    }
+
+    /// Switches obstacles on and off for time `now`, rebuilding the caches on change.
+    fn update_obstacles(&mut self, now: Timestamp) -> Vec<SimEvent> {
+        let t = now.as_secs_f64();
+        let mut events = Vec::new();
+        let mut changed = false;
+        for (o, active) in self
+            .scenario
+            .obstacles
+            .iter()
+            .zip(self.obstacle_active.iter_mut())
+        {
+            let is = o.active_at(t);
+            if is != *active {
+                changed = true;
+                *active = is;
+                events.push(if is {
+                    SimEvent::ObstacleAppeared {
+                        stamp: now,
+                        name: o.name.clone(),
+                    }
+                } else {
+                    SimEvent::ObstacleVanished {
+                        stamp: now,
+                        name: o.name.clone(),
+                    }
+                });
+            }
+        }
+        if changed {
+            self.obstacle_segments.clear();
+            self.obstacle_circles.clear();
+            for (o, _) in self
+                .scenario
+                .obstacles
+                .iter()
+                .zip(&self.obstacle_active)
+                .filter(|(_, a)| **a)
+            {
+                match &o.shape {
+                    ObstacleShape::Polygon(_) => self.obstacle_segments.extend(o.segments()),
+                    ObstacleShape::Circle(c) => self.obstacle_circles.push(*c),
+                }
+            }
+        }
+        events
+    }
+
+    /// The true state now.
+    pub fn truth(&self) -> GroundTruth {
+        let t = self.time.as_secs_f64();
+        GroundTruth {
+            stamp: self.time,
+            robot: self.robot.pose,
+            robot_twist: self.robot.twist,
+            world_from_odom: self.world_from_odom(),
+            leader: self.leader.truth(),
+            pedestrians: self
+                .pedestrians
+                .iter()
+                .filter(|w| w.present(t))
+                .map(Walker::truth)
+                .collect(),
+        }
+    }
+
+    fn world_from_odom(&self) -> Pose2 {
+        // At the start the odometry frame coincides with the robot's start pose.
+        let odom_from_robot = self.odometry.pose();
+        self.robot.pose * odom_from_robot.inverse()
+    }
+
+    /// Simulated time now.
+    pub fn time(&self) -> Timestamp {
+        self.time
+    }
+
+    /// The physics step (s).
+    pub fn dt(&self) -> f64 {
+        self.dt
+    }
+
+    /// The seed the run was built with.
+    pub fn seed(&self) -> u64 {
+        self.seed
+    }
+
+    /// The scenario's duration (s).
+    pub fn duration_s(&self) -> f64 {
+        self.scenario.duration_s
+    }
+
+    /// Whether the scenario's duration has elapsed.
+    pub fn is_finished(&self) -> bool {
+        self.time.as_secs_f64() >= self.scenario.duration_s - 0.5 * self.dt
+    }
+
+    /// The scenario being run.
+    pub fn scenario(&self) -> &Scenario {
+        &self.scenario
+    }
+
+    /// The static map.
+    pub fn map(&self) -> &SimMap {
+        &self.scenario.map
+    }
+
+    /// Where the sensors sit on the robot.
+    pub fn mounts(&self) -> &SensorMounts {
+        &self.scenario.sensors.mounts
+    }
+
+    /// The camera's intrinsics (the boxes of `Message::People` live in this image).
+    pub fn intrinsics(&self) -> CameraIntrinsics {
+        self.camera.intrinsics
+    }
+
+    /// What the scenario is built to provoke (cases d, e, f…).
+    pub fn expected_events(&self) -> &[ExpectedEvent] {
+        &self.scenario.expected
+    }
+
+    /// The leader's true walking poses so far, one per physics step from t = 0: the
+    /// footsteps the robot should follow.
+    pub fn leader_trajectory(&self) -> &[TimedPose] {
+        &self.leader_trajectory
+    }
+
+    /// The robot's true poses so far, one per physics step from t = 0.
+    pub fn robot_trajectory(&self) -> &[TimedPose] {
+        &self.robot_trajectory
+    }
+
+    /// The leader's heel strikes so far.
+    pub fn leader_footsteps(&self) -> &[Footstep] {
+        &self.footsteps
+    }
+
+    /// Whether the leader has reached the end of the route.
+    pub fn leader_finished(&self) -> bool {
+        self.leader.finished()
+    }
+
+    /// The noise-free LIDAR ranges (m, +∞ for no return) the robot would measure now;
+    /// for tests and visualisation.
+    pub fn true_lidar_ranges(&mut self) -> Vec<f64> {
+        let world_from_lidar = self.robot.pose * self.scenario.sensors.mounts.robot_from_lidar;
+        let truth = self.truth();
+        let mut circles: Vec<Circle> = Vec::new();
+        for p in std::iter::once(&truth.leader).chain(truth.pedestrians.iter()) {
+            circles.extend(p.legs.iter().map(|&c| Circle::new(c, p.leg_radius_m)));
+        }
+        circles.extend_from_slice(&self.obstacle_circles);
+        let segments: [&[Segment]; 2] = [self.scenario.map.segments(), &self.obstacle_segments];
+        self.lidar
+            .true_ranges(world_from_lidar, &segments, &circles)
+            .to_vec()
+    }
+}

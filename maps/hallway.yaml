@@ -1,0 +1,6 @@
+image: hallway.pgm
+resolution: 0.05
+origin: [-3, -7, 0]
+negate: 0
+occupied_thresh: 0.65
+free_thresh: 0.196
