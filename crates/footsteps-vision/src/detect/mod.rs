@@ -1,0 +1,83 @@
+//! Person detection: the [`PersonDetector`] trait and the SSDLite-MobileNetV2 detector
+//! ([`SsdDetector`]) that implements it on real frames.
+//!
+//! The detector runs the cut TensorFlow graph with tract (preprocessed input to raw box
+//! encodings and logits), then decodes the boxes against [`anchors::ssd_anchors`], keeps
+//! those above the score threshold and suppresses overlaps, all in Rust.
+
+pub mod anchors;
+mod image_io;
+pub mod nms;
+mod ssd;
+
+pub use image_io::{ImageError, load_rgb, to_rgb};
+pub use ssd::{SsdDetector, preprocess_ssd};
+
+use footsteps_core::{BoxPx, RgbImage};
+
+use crate::models::ModelError;
+
+/// One detected person.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct Detection {
+    /// The box in image pixels, clipped to the image.
+    pub bbox: BoxPx,
+    /// Person confidence in [0, 1].
+    pub score: f64,
+}
+
+/// Anything that finds people in a colour frame.
+///
+/// The simulator does not need this (it produces boxes directly); real frames go through
+/// [`SsdDetector`]. Both end up as boxes that the identification stage consumes.
+pub trait PersonDetector {
+    /// Finds the people in `frame`, best score first.
+    fn detect(&mut self, frame: &RgbImage) -> Result<Vec<Detection>, DetectError>;
+}
+
+/// Parameters of [`SsdDetector`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct DetectorParams {
+    /// Minimum person score to report, in [0, 1]. Default 0.5; lower it (e.g. 0.3, the
+    /// reference's value) to see more, at the price of false positives.
+    pub score_threshold: f32,
+    /// IoU above which the weaker of two boxes is suppressed. Default 0.6 (the graph's own
+    /// post-processing value).
+    pub nms_iou: f32,
+    /// At most this many detections per frame. Default 100.
+    pub max_detections: usize,
+}
+
+impl Default for DetectorParams {
+    fn default() -> Self {
+        Self {
+            score_threshold: 0.5,
+            nms_iou: 0.6,
+            max_detections: 100,
+        }
+    }
+}
+
+/// Errors of [`PersonDetector::detect`] and of loading the detector.
+#[derive(Debug, thiserror::Error)]
+pub enum DetectError {
+    /// The frame has no pixels.
+    #[error("cannot detect in an empty {width_px}x{height_px} image")]
+    EmptyImage {
+        /// Width (px).
+        width_px: u32,
+        /// Height (px).
+        height_px: u32,
+    },
+    /// A parameter is out of range.
+    #[error("invalid detector parameter {name} = {value}")]
+    InvalidParam {
+        /// The field.
+        name: &'static str,
+        /// Its value.
+        value: f64,
+    },
+    /// The model could not be found, loaded or run.
+    #[error(transparent)]
+    Model(#[from] ModelError),
+}

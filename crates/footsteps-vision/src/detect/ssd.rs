@@ -1,0 +1,253 @@
+//! The SSDLite-MobileNetV2 person detector on tract-tensorflow.
+
+use std::path::{Path, PathBuf};
+
+use footsteps_core::{BoxPx, RgbImage};
+use image::imageops::FilterType;
+use tract_tensorflow::prelude::*;
+use tract_tensorflow::tfpb::tensorflow::{DataType, GraphDef};
+
+use super::anchors::{Anchor, NUM_ANCHORS, ssd_anchors};
+use super::nms::{NormBox, decode, non_max_suppression};
+use super::{DetectError, Detection, DetectorParams, PersonDetector};
+use crate::models::{DETECTOR_FILE, ModelError, model_path};
+
+/// Side of the square network input (px).
+pub const SSD_INPUT_SIDE: u32 = 300;
+/// The node where we cut the graph: the output of its preprocessing, already scaled.
+const INPUT_NODE: &str = "Preprocessor/sub";
+/// Box encodings [1, 1917, 1, 4] (ty, tx, th, tw).
+const BOXES_NODE: &str = "concat";
+/// Class logits [1, 1917, 2] (background, person).
+const LOGITS_NODE: &str = "concat_1";
+
+/// The SSD person detector: the network is loaded and optimised once, then run per frame.
+#[derive(Debug)]
+pub struct SsdDetector {
+    plan: std::sync::Arc<TypedRunnableModel>,
+    anchors: Vec<Anchor>,
+    params: DetectorParams,
+    file: PathBuf,
+}
+
+/// Resizes a frame to 300x300 (bilinear, antialiased when shrinking, like PIL's) and maps
+/// each channel value `p` to `p·2/255 − 1`: the tensor [1, 300, 300, 3] (NHWC, RGB) that the
+/// graph's own preprocessing would produce.
+pub fn preprocess_ssd(frame: &RgbImage) -> Tensor {
+    let side = SSD_INPUT_SIDE;
+    let resized = if frame.dimensions() == (side, side) {
+        frame.clone()
+    } else {
+        image::imageops::resize(frame, side, side, FilterType::Triangle)
+    };
+    let data: Vec<f32> = resized
+        .as_raw()
+        .iter()
+        .map(|&p| f32::from(p) * (2.0 / 255.0) - 1.0)
+        .collect();
+    // The length is 300·300·3 by construction, so the shape always matches.
+    tract_ndarray::Array4::from_shape_vec((1, side as usize, side as usize, 3), data)
+        .map(Tensor::from)
+        .unwrap_or_else(|_| {
+            Tensor::zero::<f32>(&[1, side as usize, side as usize, 3]).unwrap_or_default()
+        })
+}
+
+/// Cuts the frozen graph between the preprocessed input and the raw outputs.
+///
+/// tract cannot run the graph's TensorArray preprocessing loop, so we keep only the nodes
+/// the two outputs depend on, stopping at [`INPUT_NODE`], which becomes a float placeholder.
+fn cut_graph(mut graph: GraphDef) -> TractResult<GraphDef> {
+    use std::collections::{HashMap, HashSet};
+    // Inputs are written "name", "name:slot" or "^name" (control dependency).
+    let node_name = |input: &str| {
+        input
+            .trim_start_matches('^')
+            .split(':')
+            .next()
+            .unwrap_or("")
+            .to_string()
+    };
+    let by_name: HashMap<String, usize> = graph
+        .node
+        .iter()
+        .enumerate()
+        .map(|(i, n)| (n.name.clone(), i))
+        .collect();
+    let mut needed: HashSet<String> = HashSet::new();
+    let mut stack: Vec<String> = vec![BOXES_NODE.to_string(), LOGITS_NODE.to_string()];
+    while let Some(name) = stack.pop() {
+        if !needed.insert(name.clone()) || name == INPUT_NODE {
+            continue;
+        }
+        let index = *by_name.get(&name).ok_or_else(|| {
+            tract_tensorflow::tract_core::internal::format_err!("the graph has no node {name}")
+        })?;
+        stack.extend(graph.node[index].input.iter().map(|i| node_name(i)));
+    }
+    if !needed.contains(INPUT_NODE) {
+        tract_tensorflow::tract_core::internal::bail!("the outputs do not depend on {INPUT_NODE}");
+    }
+    graph.node.retain(|n| needed.contains(&n.name));
+    for node in &mut graph.node {
+        if node.name == INPUT_NODE {
+            node.op = "Placeholder".into();
+            node.input.clear();
+            node.attr.clear();
+            node.attr.insert("dtype".into(), DataType::DtFloat.into());
+        } else {
+            // Control dependencies on pruned nodes carry no data; drop them all.
+            node.input.retain(|i| !i.starts_with('^'));
+        }
+    }
+    Ok(graph)
+}
+
+impl SsdDetector {
+    /// Loads the detector from the models folder (see [`crate::models`]).
+    pub fn new(params: DetectorParams) -> Result<Self, DetectError> {
+        let file = model_path(DETECTOR_FILE)?;
+        Self::from_file(&file, params)
+    }
+
+    /// Loads the detector from a given frozen graph file.
+    pub fn from_file(file: &Path, params: DetectorParams) -> Result<Self, DetectError> {
+        if !(0.0..=1.0).contains(&params.score_threshold) {
+            return Err(DetectError::InvalidParam {
+                name: "score_threshold",
+                value: f64::from(params.score_threshold),
+            });
+        }
+        if !(0.0..=1.0).contains(&params.nms_iou) {
+            return Err(DetectError::InvalidParam {
+                name: "nms_iou",
+                value: f64::from(params.nms_iou),
+            });
+        }
+        if !file.is_file() {
+            return Err(ModelError::Missing {
+                file: file.to_path_buf(),
+            }
+            .into());
+        }
+        let corrupt = |e: TractError| ModelError::Corrupt {
+            file: file.to_path_buf(),
+            reason: format!("{e:#}"),
+        };
+        let side = SSD_INPUT_SIDE as usize;
+        let plan = (|| {
+            let tf = tract_tensorflow::tensorflow();
+            let graph = cut_graph(tf.proto_model_for_path(file)?)?;
+            let mut model = tf.model_for_proto_model(&graph)?;
+            model.select_outputs_by_name([BOXES_NODE, LOGITS_NODE])?;
+            model.set_input_fact(0, f32::fact([1, side, side, 3]).into())?;
+            model.into_optimized()?.into_runnable()
+        })()
+        .map_err(corrupt)?;
+        Ok(Self {
+            plan,
+            anchors: ssd_anchors(),
+            params,
+            file: file.to_path_buf(),
+        })
+    }
+
+    /// The parameters in use.
+    pub fn params(&self) -> &DetectorParams {
+        &self.params
+    }
+
+    /// Runs the network on a preprocessed input and returns the raw outputs: box
+    /// encodings (1917 × 4) and person scores (1917, after the sigmoid).
+    pub fn run_raw(&self, input: Tensor) -> Result<(Vec<[f32; 4]>, Vec<f32>), DetectError> {
+        let inference = |reason: String| ModelError::Inference {
+            file: self.file.clone(),
+            reason,
+        };
+        let outputs = self
+            .plan
+            .run(tvec!(input.into()))
+            .map_err(|e| inference(format!("{e:#}")))?;
+        let (boxes, logits) = match outputs.as_slice() {
+            [b, l] => (b, l),
+            other => {
+                return Err(inference(format!("expected 2 outputs, got {}", other.len())).into());
+            }
+        };
+        let to_vec = |t: &TValue| -> Result<Vec<f32>, ModelError> {
+            Ok(t.to_plain_array_view::<f32>()
+                .map_err(|e| inference(format!("{e:#}")))?
+                .iter()
+                .copied()
+                .collect())
+        };
+        let (boxes, logits) = (to_vec(boxes)?, to_vec(logits)?);
+        if boxes.len() != NUM_ANCHORS * 4 || logits.len() != NUM_ANCHORS * 2 {
+            return Err(ModelError::UnexpectedShape {
+                file: self.file.clone(),
+                reason: format!(
+                    "{} box values and {} logits, expected {} and {}",
+                    boxes.len(),
+                    logits.len(),
+                    NUM_ANCHORS * 4,
+                    NUM_ANCHORS * 2
+                ),
+            }
+            .into());
+        }
+        let encodings = boxes
+            .chunks_exact(4)
+            .map(|c| [c[0], c[1], c[2], c[3]])
+            .collect();
+        let scores = logits
+            .chunks_exact(2)
+            .map(|c| 1.0 / (1.0 + (-c[1]).exp()))
+            .collect();
+        Ok((encodings, scores))
+    }
+}
+
+impl PersonDetector for SsdDetector {
+    fn detect(&mut self, frame: &RgbImage) -> Result<Vec<Detection>, DetectError> {
+        let (w, h) = frame.dimensions();
+        if w == 0 || h == 0 {
+            return Err(DetectError::EmptyImage {
+                width_px: w,
+                height_px: h,
+            });
+        }
+        let (encodings, scores) = self.run_raw(preprocess_ssd(frame))?;
+        let mut boxes: Vec<NormBox> = Vec::new();
+        let mut kept_scores: Vec<f32> = Vec::new();
+        for ((enc, &score), anchor) in encodings.iter().zip(&scores).zip(&self.anchors) {
+            if score >= self.params.score_threshold {
+                boxes.push(decode(*enc, anchor));
+                kept_scores.push(score);
+            }
+        }
+        let keep = non_max_suppression(
+            &boxes,
+            &kept_scores,
+            self.params.nms_iou,
+            self.params.max_detections,
+        );
+        let (wf, hf) = (f64::from(w), f64::from(h));
+        Ok(keep
+            .into_iter()
+            .filter_map(|i| {
+                let b = boxes[i].clipped();
+                let bbox = BoxPx::new(
+                    f64::from(b.xmin) * wf,
+                    f64::from(b.ymin) * hf,
+                    f64::from(b.xmax - b.xmin) * wf,
+                    f64::from(b.ymax - b.ymin) * hf,
+                );
+                // A box entirely outside the image clips to nothing: not a detection.
+                bbox.is_valid().then_some(Detection {
+                    bbox,
+                    score: f64::from(kept_scores[i]),
+                })
+            })
+            .collect())
+    }
+}
