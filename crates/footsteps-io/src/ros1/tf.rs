@@ -199,13 +199,25 @@ impl TfBuffer {
             .map(|e| e.parent.as_str())
     }
 
-    /// `root_from_frame` at `time`, with the list of frames from `frame` up to the root.
-    fn to_root(&self, frame: &str, time: Timestamp) -> Result<Vec<(String, Transform3)>, TfError> {
-        let mut chain = vec![(frame.to_owned(), Transform3::IDENTITY)];
+    /// The frames from `frame` up to its root, `frame` first.
+    fn ancestors(&self, frame: &str) -> Vec<String> {
+        let mut chain = vec![frame.to_owned()];
+        // A well-formed tree has no path longer than its edge count; stop a cycle there.
+        for _ in 0..self.edges.len() {
+            let Some(edge) = chain.last().and_then(|f| self.edges.get(f)) else {
+                break;
+            };
+            chain.push(edge.parent.clone());
+        }
+        chain
+    }
+
+    /// `ancestor_from_frame` at `time`, composing the edges from `frame` up to `ancestor`
+    /// (which must be one of its ancestors).
+    fn up_to(&self, frame: &str, ancestor: &str, time: Timestamp) -> Result<Transform3, TfError> {
         let mut acc = Transform3::IDENTITY;
         let mut current = frame.to_owned();
-        // A well-formed tree has no path longer than its edge count; stop a cycle there.
-        for _ in 0..=self.edges.len() {
+        while current != ancestor {
             let Some(edge) = self.edges.get(&current) else {
                 break;
             };
@@ -213,12 +225,12 @@ impl TfBuffer {
                 .at(&current, time, self.params.max_extrapolation_s)?
                 .compose(&acc);
             current = edge.parent.clone();
-            chain.push((current.clone(), acc));
         }
-        Ok(chain)
+        Ok(acc)
     }
 
-    /// `target_from_source` at `time`: maps points in `source` to `target`.
+    /// `target_from_source` at `time`: maps points in `source` to `target`. Only the
+    /// edges between the two frames and their closest common ancestor are evaluated.
     pub fn lookup(
         &self,
         target: &str,
@@ -234,21 +246,17 @@ impl TfBuffer {
                 });
             }
         }
-        if target == source {
-            return Ok(Transform3::IDENTITY);
-        }
-        // Each chain entry is (ancestor, ancestor_from_start).
-        let up_source = self.to_root(source, time)?;
-        let up_target = self.to_root(target, time)?;
-        for (ancestor, ancestor_from_source) in &up_source {
-            if let Some((_, ancestor_from_target)) = up_target.iter().find(|(f, _)| f == ancestor) {
-                return Ok(ancestor_from_target.inverse().compose(ancestor_from_source));
-            }
-        }
-        Err(TfError::NotConnected {
-            target: target.to_owned(),
-            source_frame: source.to_owned(),
-        })
+        let up_source = self.ancestors(source);
+        let up_target = self.ancestors(target);
+        let Some(common) = up_source.iter().find(|f| up_target.contains(f)) else {
+            return Err(TfError::NotConnected {
+                target: target.to_owned(),
+                source_frame: source.to_owned(),
+            });
+        };
+        let common_from_source = self.up_to(source, common, time)?;
+        let common_from_target = self.up_to(target, common, time)?;
+        Ok(common_from_target.inverse().compose(&common_from_source))
     }
 
     /// The planar part of [`TfBuffer::lookup`]: x, y and yaw of `target_from_source`.
