@@ -1,0 +1,548 @@
+//! Local camera–LIDAR fusion (§III-B): the paper's spatio-temporal correspondence, a
+//! finite-state machine that decides, scan by scan, which LIDAR object is the leader.
+//!
+//! Everything happens in the LIDAR frame of the current scan, ⟨L_k⟩. The leader's last
+//! position (and a velocity estimate) is carried into the new frame with the robot's
+//! motion between the scans (`prev_lidar_from_lidar`, from odometry by eq. 1 or from the
+//! map localiser), predicted forward by the elapsed time, and gates the association:
+//! a cluster is the leader only if it lies within a radius of the prediction that grows
+//! with the time since the last match, and never farther than [`FusionParams::gate_max_m`].
+//! Inside the gate the cluster that agrees with the camera's leader point wins; without a
+//! camera point, the cluster nearest the prediction. A prior from the global filter
+//! (§III-D), when offered and consistent, replaces the FSM's own prediction.
+//!
+//! | state | meaning | leaves to | when |
+//! | --- | --- | --- | --- |
+//! | `Bootstrap` | start: waiting for the leader to stand in front | `Fused` | `bootstrap_min_matches` consecutive box–cluster agreements (camera point within `match_distance_m` of a cluster), inside the cone `bootstrap_half_angle_rad` × `bootstrap_max_range_m`, each within `gate_base_m` of the previous one and spanning ≥ `bootstrap_min_duration_s` |
+//! | `Fused` | a cluster in the gate agrees with the camera point | `LidarOnly` / `CameraOnly` / `Coasting` | the camera point is missing or disagrees / no cluster in the gate / neither |
+//! | `LidarOnly` | a cluster in the gate, no agreeing camera point (leader outside the camera cone, no box, or a box on someone else) | `Fused` / `CameraOnly` / `Coasting` | as above |
+//! | `CameraOnly` | no cluster in the gate, the camera point is within max(`camera_gate_m`, gate) of the prediction | `Fused` / `LidarOnly` / `Coasting` | as above |
+//! | `Coasting` | neither sensor: the prediction is carried on, the gate grows by `gate_growth_m_per_s` | any tracking state / `Lost` | a measurement in the gate / `lost_timeout_s` since the last accepted measurement |
+//! | `Lost` | the track is dropped | `Fused` | re-acquisition: the same agreement test as Bootstrap |
+//!
+//! The camera point is the leader's box centre with depth, projected to ⟨L⟩ (see
+//! [`crate::camera`]); it is trusted only inside the gate, so a box that jumped to
+//! another person is rejected (counted in [`FusionStats::camera_rejections`]) while the
+//! LIDAR keeps the track. Time spent in each state is accumulated for reports
+//! ([`FusionStats::seconds_in`]): the interval between two calls counts for the state
+//! held during it.
+//!
+//! Bad input never panics: a stamp older than the last one or a non-finite motion is a
+//! [`FusionError`] and changes nothing; NaN cluster or camera points are skipped and
+//! counted in the output.
+
+mod params;
+
+pub use params::FusionParams;
+
+use footsteps_core::{Point2, Pose2, Timestamp};
+use thiserror::Error;
+
+/// Why a fusion step was refused; the state machine is unchanged after an error.
+#[derive(Debug, Clone, PartialEq, Error)]
+pub enum FusionError {
+    /// A parameter is outside its domain.
+    #[error("fusion parameter `{name}` has invalid value {value}")]
+    InvalidParameter {
+        /// The field of [`FusionParams`].
+        name: &'static str,
+        /// The offending value.
+        value: f64,
+    },
+    /// The step's stamp is older than the previous step's.
+    #[error("timestamp went backwards: {current} after {previous}")]
+    TimeWentBackwards {
+        /// The last stamp processed.
+        previous: Timestamp,
+        /// The stamp offered now.
+        current: Timestamp,
+    },
+    /// The robot motion between scans is NaN or infinite.
+    #[error("non-finite motion between scans {motion:?}")]
+    NonFiniteMotion {
+        /// The offending `prev_lidar_from_lidar`.
+        motion: Pose2,
+    },
+    /// A point handed to [`LeaderFusion::start_at`] is NaN or infinite.
+    #[error("non-finite start point ({x}, {y})")]
+    NonFiniteStart {
+        /// x (m).
+        x: f64,
+        /// y (m).
+        y: f64,
+    },
+}
+
+/// The states of the fusion FSM; see the module docs' table.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub enum FusionState {
+    /// Waiting for the first box–cluster agreement in front of the robot.
+    Bootstrap,
+    /// Camera and LIDAR agree on the leader.
+    Fused,
+    /// Only a LIDAR cluster supports the track.
+    LidarOnly,
+    /// Only the camera point supports the track.
+    CameraOnly,
+    /// No sensor supports the track; it is predicted on.
+    Coasting,
+    /// The track was dropped after `lost_timeout_s`.
+    Lost,
+}
+
+impl FusionState {
+    /// All states, in the order of [`FusionStats`]' counters.
+    pub const ALL: [FusionState; 6] = [
+        FusionState::Bootstrap,
+        FusionState::Fused,
+        FusionState::LidarOnly,
+        FusionState::CameraOnly,
+        FusionState::Coasting,
+        FusionState::Lost,
+    ];
+
+    /// Whether the FSM holds a track in this state.
+    pub fn is_tracking(self) -> bool {
+        matches!(
+            self,
+            FusionState::Fused
+                | FusionState::LidarOnly
+                | FusionState::CameraOnly
+                | FusionState::Coasting
+        )
+    }
+
+    /// A short lower-case name for reports.
+    pub fn name(self) -> &'static str {
+        match self {
+            FusionState::Bootstrap => "bootstrap",
+            FusionState::Fused => "fused",
+            FusionState::LidarOnly => "lidar_only",
+            FusionState::CameraOnly => "camera_only",
+            FusionState::Coasting => "coasting",
+            FusionState::Lost => "lost",
+        }
+    }
+
+    fn index(self) -> usize {
+        self as usize
+    }
+}
+
+/// What one step sees, all in the current LIDAR frame ⟨L_k⟩.
+#[derive(Debug, Clone, Copy)]
+pub struct FusionInput<'a> {
+    /// Time of the scan.
+    pub stamp: Timestamp,
+    /// Centroids of the person-candidate objects of this scan (m, ⟨L_k⟩).
+    pub clusters_in_lidar: &'a [Point2],
+    /// The camera's leader point (box centre + depth) projected into ⟨L_k⟩, if the vision
+    /// stage identified the leader in a frame taken at this scan's time.
+    pub camera_in_lidar: Option<Point2>,
+    /// The robot's motion since the previous step: the pose of ⟨L_k⟩ in ⟨L_{k−1}⟩
+    /// (identity for the first step or a robot standing still).
+    pub prev_lidar_from_lidar: Pose2,
+    /// The global filter's predicted leader position at this stamp, in ⟨L_k⟩, if any.
+    pub prior_in_lidar: Option<Point2>,
+}
+
+/// The result of one step.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FusionOutput {
+    /// The step's stamp.
+    pub stamp: Timestamp,
+    /// The state after this step.
+    pub state: FusionState,
+    /// The leader measurement accepted this step (a cluster centroid, or the camera point
+    /// in CameraOnly), to feed the global filter; `None` when nothing was accepted.
+    pub measurement_in_lidar: Option<Point2>,
+    /// The FSM's own leader estimate after this step (measurement or prediction);
+    /// `None` when not tracking.
+    pub leader_in_lidar: Option<Point2>,
+    /// The leader velocity estimate (m/s), a world velocity expressed in ⟨L_k⟩.
+    pub velocity_in_lidar: Option<Point2>,
+    /// The gate centre used this step (prediction or prior), if tracking.
+    pub predicted_in_lidar: Option<Point2>,
+    /// The gate radius used this step (m); 0 when not tracking.
+    pub gate_radius_m: f64,
+    /// Index into `clusters_in_lidar` of the cluster taken for the leader.
+    pub cluster_index: Option<usize>,
+    /// Whether a camera point was offered and rejected as not the leader.
+    pub camera_rejected: bool,
+    /// Non-finite cluster or camera points that were skipped.
+    pub skipped_non_finite: usize,
+}
+
+/// Counters over a run, for reports.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct FusionStats {
+    /// Seconds spent in each state, indexed like [`FusionState::ALL`].
+    pub seconds: [f64; 6],
+    /// Steps that ended in each state, indexed like [`FusionState::ALL`].
+    pub steps: [u64; 6],
+    /// State changes.
+    pub transitions: u64,
+    /// Camera points offered while tracking and rejected.
+    pub camera_rejections: u64,
+    /// Times the leader was lost.
+    pub losses: u64,
+    /// Non-finite points skipped.
+    pub skipped_non_finite: u64,
+}
+
+impl FusionStats {
+    /// Seconds spent in `state`.
+    pub fn seconds_in(&self, state: FusionState) -> f64 {
+        self.seconds[state.index()]
+    }
+
+    /// Steps that ended in `state`.
+    pub fn steps_in(&self, state: FusionState) -> u64 {
+        self.steps[state.index()]
+    }
+
+    /// Total seconds accounted.
+    pub fn total_seconds(&self) -> f64 {
+        self.seconds.iter().sum()
+    }
+}
+
+/// The carried leader track.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Track {
+    position: Point2,
+    velocity: Point2,
+    last_match: Timestamp,
+}
+
+/// A candidate being confirmed in Bootstrap or after Lost.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Candidate {
+    position: Point2,
+    first: Timestamp,
+    matches: usize,
+}
+
+/// The fusion state machine; see the module docs.
+#[derive(Debug, Clone)]
+pub struct LeaderFusion {
+    params: FusionParams,
+    state: FusionState,
+    track: Option<Track>,
+    candidate: Option<Candidate>,
+    last_stamp: Option<Timestamp>,
+    stats: FusionStats,
+}
+
+impl LeaderFusion {
+    /// A state machine in Bootstrap.
+    pub fn new(params: FusionParams) -> Result<Self, FusionError> {
+        params.validate()?;
+        Ok(Self {
+            params,
+            state: FusionState::Bootstrap,
+            track: None,
+            candidate: None,
+            last_stamp: None,
+            stats: FusionStats::default(),
+        })
+    }
+
+    /// The parameters in use.
+    pub fn params(&self) -> &FusionParams {
+        &self.params
+    }
+
+    /// The current state.
+    pub fn state(&self) -> FusionState {
+        self.state
+    }
+
+    /// Counters since construction.
+    pub fn stats(&self) -> &FusionStats {
+        &self.stats
+    }
+
+    /// The leader estimate in the frame of the last step, if tracking.
+    pub fn leader_in_lidar(&self) -> Option<Point2> {
+        self.track.map(|t| t.position)
+    }
+
+    /// Elects the leader at `point_in_lidar` directly (an external bootstrap, e.g. an
+    /// operator's choice or an annotated start), skipping Bootstrap: the state becomes
+    /// `LidarOnly`. The point is in the frame of the scan at `stamp`, which becomes the
+    /// frame of the next step's `prev_lidar_from_lidar`.
+    pub fn start_at(
+        &mut self,
+        stamp: Timestamp,
+        point_in_lidar: Point2,
+    ) -> Result<(), FusionError> {
+        if !point_in_lidar.is_finite() {
+            return Err(FusionError::NonFiniteStart {
+                x: point_in_lidar.x,
+                y: point_in_lidar.y,
+            });
+        }
+        if let Some(previous) = self.last_stamp.filter(|&p| stamp < p) {
+            return Err(FusionError::TimeWentBackwards {
+                previous,
+                current: stamp,
+            });
+        }
+        self.account(stamp);
+        self.track = Some(Track {
+            position: point_in_lidar,
+            velocity: Point2::ORIGIN,
+            last_match: stamp,
+        });
+        self.candidate = None;
+        self.set_state(FusionState::LidarOnly);
+        self.stats.steps[self.state.index()] += 1;
+        Ok(())
+    }
+
+    /// One step; see the module docs for the rules.
+    pub fn step(&mut self, input: &FusionInput<'_>) -> Result<FusionOutput, FusionError> {
+        if !input.prev_lidar_from_lidar.is_finite() {
+            return Err(FusionError::NonFiniteMotion {
+                motion: input.prev_lidar_from_lidar,
+            });
+        }
+        if let Some(previous) = self.last_stamp.filter(|&p| input.stamp < p) {
+            return Err(FusionError::TimeWentBackwards {
+                previous,
+                current: input.stamp,
+            });
+        }
+        let dt = self.last_stamp.map_or(0.0, |p| input.stamp.secs_since(p));
+        self.account(input.stamp);
+        let lidar_from_prev = input.prev_lidar_from_lidar.inverse();
+        let mut skipped = input
+            .clusters_in_lidar
+            .iter()
+            .filter(|c| !c.is_finite())
+            .count();
+        let camera = match input.camera_in_lidar {
+            Some(c) if !c.is_finite() => {
+                skipped += 1;
+                None
+            }
+            other => other,
+        };
+        let prior = input.prior_in_lidar.filter(|p| p.is_finite());
+        self.stats.skipped_non_finite += skipped as u64;
+        let mut out = FusionOutput {
+            stamp: input.stamp,
+            state: self.state,
+            measurement_in_lidar: None,
+            leader_in_lidar: None,
+            velocity_in_lidar: None,
+            predicted_in_lidar: None,
+            gate_radius_m: 0.0,
+            cluster_index: None,
+            camera_rejected: false,
+            skipped_non_finite: skipped,
+        };
+        match self.track {
+            Some(track) => {
+                self.track_step(track, lidar_from_prev, dt, input, camera, prior, &mut out)
+            }
+            None => self.acquire_step(lidar_from_prev, input, camera, &mut out),
+        }
+        out.state = self.state;
+        self.stats.steps[self.state.index()] += 1;
+        Ok(out)
+    }
+
+    /// Bootstrap / Lost: confirm a box–cluster agreement over several steps.
+    fn acquire_step(
+        &mut self,
+        lidar_from_prev: Pose2,
+        input: &FusionInput<'_>,
+        camera: Option<Point2>,
+        out: &mut FusionOutput,
+    ) {
+        let p = self.params;
+        let matched = camera.and_then(|z| {
+            nearest(input.clusters_in_lidar, z, p.match_distance_m).filter(|&(_, c)| {
+                c.x > 0.0
+                    && c.norm() <= p.bootstrap_max_range_m
+                    && c.angle().abs() <= p.bootstrap_half_angle_rad
+            })
+        });
+        let Some((index, cluster)) = matched else {
+            self.candidate = None;
+            return;
+        };
+        let candidate = match self.candidate {
+            Some(c) if (lidar_from_prev * c.position).distance(cluster) <= p.gate_base_m => {
+                Candidate {
+                    position: cluster,
+                    first: c.first,
+                    matches: c.matches + 1,
+                }
+            }
+            _ => Candidate {
+                position: cluster,
+                first: input.stamp,
+                matches: 1,
+            },
+        };
+        if candidate.matches >= p.bootstrap_min_matches
+            && input.stamp.secs_since(candidate.first) >= p.bootstrap_min_duration_s
+        {
+            self.track = Some(Track {
+                position: cluster,
+                velocity: Point2::ORIGIN,
+                last_match: input.stamp,
+            });
+            self.candidate = None;
+            self.set_state(FusionState::Fused);
+            out.measurement_in_lidar = Some(cluster);
+            out.leader_in_lidar = Some(cluster);
+            out.velocity_in_lidar = Some(Point2::ORIGIN);
+            out.cluster_index = Some(index);
+        } else {
+            self.candidate = Some(candidate);
+        }
+    }
+
+    /// Tracking: carry, predict, gate, associate, update.
+    #[allow(clippy::too_many_arguments)]
+    fn track_step(
+        &mut self,
+        track: Track,
+        lidar_from_prev: Pose2,
+        dt: f64,
+        input: &FusionInput<'_>,
+        camera: Option<Point2>,
+        prior: Option<Point2>,
+        out: &mut FusionOutput,
+    ) {
+        let p = self.params;
+        // Carry the track into ⟨L_k⟩: positions through the full transform, the velocity
+        // (a free vector) through the rotation only.
+        let carried = lidar_from_prev * track.position;
+        let velocity = track.velocity.rotated(lidar_from_prev.theta);
+        let own_prediction = carried + velocity * dt;
+        let prediction = match prior {
+            Some(prior) if prior.distance(own_prediction) <= p.prior_agreement_m => prior,
+            _ => own_prediction,
+        };
+        let unseen_s = input.stamp.secs_since(track.last_match).max(0.0);
+        let gate = (p.gate_base_m + p.gate_growth_m_per_s * unseen_s).min(p.gate_max_m);
+        out.predicted_in_lidar = Some(prediction);
+        out.gate_radius_m = gate;
+
+        // The camera point counts only inside its gate; then the in-gate cluster that
+        // agrees with it wins, else the in-gate cluster nearest the prediction.
+        let camera_gate = gate.max(p.camera_gate_m);
+        let camera_ok = camera.filter(|z| z.distance(prediction) <= camera_gate);
+        let agreeing = camera_ok.and_then(|z| {
+            nearest_where(input.clusters_in_lidar, z, p.match_distance_m, |c| {
+                c.distance(prediction) <= gate
+            })
+        });
+        let nearest_in_gate = nearest(input.clusters_in_lidar, prediction, gate);
+        let (state, measurement, index) = match (agreeing, nearest_in_gate, camera_ok) {
+            (Some((i, c)), _, _) => (FusionState::Fused, Some(c), Some(i)),
+            (None, Some((i, c)), _) => (FusionState::LidarOnly, Some(c), Some(i)),
+            (None, None, Some(z)) => (FusionState::CameraOnly, Some(z), None),
+            (None, None, None) => (FusionState::Coasting, None, None),
+        };
+        out.camera_rejected =
+            camera.is_some() && state != FusionState::Fused && state != FusionState::CameraOnly;
+        if out.camera_rejected {
+            self.stats.camera_rejections += 1;
+        }
+        let updated = match measurement {
+            Some(m) => {
+                let gain = if state == FusionState::CameraOnly {
+                    p.camera_only_gain
+                } else {
+                    1.0
+                };
+                let innovation = m - prediction;
+                let position = prediction + innovation * gain;
+                // The innovation built up over the whole unseen span, not just this step.
+                let span = unseen_s.max(dt);
+                let mut v = velocity;
+                if span > 0.0 {
+                    v = v + innovation * (p.velocity_gain / span);
+                }
+                let speed = v.norm();
+                if speed > p.max_speed_m_s {
+                    v = v * (p.max_speed_m_s / speed);
+                }
+                Some(Track {
+                    position,
+                    velocity: v,
+                    last_match: input.stamp,
+                })
+            }
+            None if unseen_s > p.lost_timeout_s => None,
+            None => Some(Track {
+                position: prediction,
+                velocity,
+                last_match: track.last_match,
+            }),
+        };
+        match updated {
+            Some(t) => {
+                self.track = Some(t);
+                self.set_state(state);
+                out.measurement_in_lidar = measurement;
+                out.leader_in_lidar = Some(t.position);
+                out.velocity_in_lidar = Some(t.velocity);
+                out.cluster_index = index;
+            }
+            None => {
+                self.track = None;
+                self.stats.losses += 1;
+                self.set_state(FusionState::Lost);
+            }
+        }
+    }
+
+    /// Attributes the time since the last call to the state held during it.
+    fn account(&mut self, stamp: Timestamp) {
+        if let Some(previous) = self.last_stamp {
+            self.stats.seconds[self.state.index()] += stamp.secs_since(previous).max(0.0);
+        }
+        self.last_stamp = Some(stamp);
+    }
+
+    fn set_state(&mut self, state: FusionState) {
+        if state != self.state {
+            self.stats.transitions += 1;
+            self.state = state;
+        }
+    }
+}
+
+/// The finite point nearest `to` within `radius`, with its index.
+fn nearest(points: &[Point2], to: Point2, radius: f64) -> Option<(usize, Point2)> {
+    nearest_where(points, to, radius, |_| true)
+}
+
+/// The finite point nearest `to` within `radius` that passes `keep`, with its index.
+fn nearest_where(
+    points: &[Point2],
+    to: Point2,
+    radius: f64,
+    keep: impl Fn(Point2) -> bool,
+) -> Option<(usize, Point2)> {
+    points
+        .iter()
+        .copied()
+        .enumerate()
+        .filter(|(_, c)| c.is_finite() && keep(*c))
+        .map(|(i, c)| (i, c, c.distance(to)))
+        .filter(|&(_, _, d)| d <= radius)
+        .min_by(|a, b| a.2.total_cmp(&b.2))
+        .map(|(i, c, _)| (i, c))
+}
+
+#[cfg(test)]
+#[allow(clippy::unwrap_used)]
+mod tests;

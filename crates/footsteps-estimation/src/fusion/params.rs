@@ -1,0 +1,121 @@
+use super::FusionError;
+
+/// Thresholds of the fusion state machine ([`super::LeaderFusion`]). Distances are in the
+/// LIDAR frame ⟨L⟩ (m), times in seconds. The defaults suit a walking leader (≤ 2 m/s)
+/// seen at 5–20 Hz by a 2D LIDAR and a camera whose depth is good to ~10 cm.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FusionParams {
+    /// Consecutive box–cluster agreements needed to elect the leader in Bootstrap (and to
+    /// re-acquire after Lost), default 5. Raise it in crowded starts.
+    pub bootstrap_min_matches: usize,
+    /// Shortest time (s) the agreements must span, default 0.5. The paper's leader stands
+    /// in front for ≈5 s, so even 2 s is safe; shorter starts tracking sooner.
+    pub bootstrap_min_duration_s: f64,
+    /// Farthest range (m) at which the leader may be elected, default 4.0.
+    pub bootstrap_max_range_m: f64,
+    /// Half-angle (rad) of the cone in front of the LIDAR where the leader must stand to
+    /// be elected, default 0.6 (≈34°, about the camera's half field of view).
+    pub bootstrap_half_angle_rad: f64,
+    /// Largest distance (m) between the camera's leader point and a cluster for the two
+    /// to be the same person, default 0.5: camera depth error plus a body radius.
+    pub match_distance_m: f64,
+    /// Radius (m) of the association gate around the predicted leader position right
+    /// after a match, default 0.45. Lower it in crowds; it must exceed the distance the
+    /// leader moves between scans plus the cluster noise.
+    pub gate_base_m: f64,
+    /// Growth of the gate (m per second without a match), default 0.8: how far the
+    /// leader may have strayed from the prediction while unseen.
+    pub gate_growth_m_per_s: f64,
+    /// Largest gate radius (m), default 1.2. A cluster farther from the prediction is
+    /// never taken for the leader, however long it was unseen.
+    pub gate_max_m: f64,
+    /// Smallest gate (m) for a camera point alone to count as the leader (CameraOnly),
+    /// default 0.8: camera depth is noisier than LIDAR.
+    pub camera_gate_m: f64,
+    /// Time (s) without any accepted measurement after which the leader is Lost,
+    /// default 2.0.
+    pub lost_timeout_s: f64,
+    /// Fastest plausible leader speed (m/s), default 2.5: caps the velocity estimate.
+    pub max_speed_m_s: f64,
+    /// Gain of the velocity estimate on the innovation (0–1), default 0.3; higher reacts
+    /// faster to turns, lower smooths cluster noise.
+    pub velocity_gain: f64,
+    /// Weight (0–1) of a camera-only measurement against the prediction, default 0.7
+    /// (a LIDAR cluster is taken as is).
+    pub camera_only_gain: f64,
+    /// Largest distance (m) between the global filter's prior and the FSM's own
+    /// prediction for the prior to centre the gate, default 0.8.
+    pub prior_agreement_m: f64,
+}
+
+impl Default for FusionParams {
+    fn default() -> Self {
+        Self {
+            bootstrap_min_matches: 5,
+            bootstrap_min_duration_s: 0.5,
+            bootstrap_max_range_m: 4.0,
+            bootstrap_half_angle_rad: 0.6,
+            match_distance_m: 0.5,
+            gate_base_m: 0.45,
+            gate_growth_m_per_s: 0.8,
+            gate_max_m: 1.2,
+            camera_gate_m: 0.8,
+            lost_timeout_s: 2.0,
+            max_speed_m_s: 2.5,
+            velocity_gain: 0.3,
+            camera_only_gain: 0.7,
+            prior_agreement_m: 0.8,
+        }
+    }
+}
+
+impl FusionParams {
+    /// Checks every field's domain, naming the first offending one.
+    pub fn validate(&self) -> Result<(), FusionError> {
+        let positive = [
+            ("bootstrap_max_range_m", self.bootstrap_max_range_m),
+            ("bootstrap_half_angle_rad", self.bootstrap_half_angle_rad),
+            ("match_distance_m", self.match_distance_m),
+            ("gate_base_m", self.gate_base_m),
+            ("gate_max_m", self.gate_max_m),
+            ("camera_gate_m", self.camera_gate_m),
+            ("lost_timeout_s", self.lost_timeout_s),
+            ("max_speed_m_s", self.max_speed_m_s),
+            ("prior_agreement_m", self.prior_agreement_m),
+        ];
+        for (name, value) in positive {
+            if !(value.is_finite() && value > 0.0) {
+                return Err(FusionError::InvalidParameter { name, value });
+            }
+        }
+        for (name, value) in [
+            ("bootstrap_min_duration_s", self.bootstrap_min_duration_s),
+            ("gate_growth_m_per_s", self.gate_growth_m_per_s),
+        ] {
+            if !(value.is_finite() && value >= 0.0) {
+                return Err(FusionError::InvalidParameter { name, value });
+            }
+        }
+        for (name, value) in [
+            ("velocity_gain", self.velocity_gain),
+            ("camera_only_gain", self.camera_only_gain),
+        ] {
+            if !(0.0..=1.0).contains(&value) {
+                return Err(FusionError::InvalidParameter { name, value });
+            }
+        }
+        if self.gate_max_m < self.gate_base_m {
+            return Err(FusionError::InvalidParameter {
+                name: "gate_max_m",
+                value: self.gate_max_m,
+            });
+        }
+        if self.bootstrap_min_matches == 0 {
+            return Err(FusionError::InvalidParameter {
+                name: "bootstrap_min_matches",
+                value: 0.0,
+            });
+        }
+        Ok(())
+    }
+}

@@ -1,0 +1,285 @@
+use super::*;
+
+fn t(secs: f64) -> Timestamp {
+    Timestamp::from_secs_f64(secs)
+}
+
+/// Runs one step with the robot standing still and no prior.
+fn still(
+    fsm: &mut LeaderFusion,
+    secs: f64,
+    clusters: &[Point2],
+    camera: Option<Point2>,
+) -> FusionOutput {
+    moving(fsm, secs, clusters, camera, Pose2::IDENTITY)
+}
+
+fn moving(
+    fsm: &mut LeaderFusion,
+    secs: f64,
+    clusters: &[Point2],
+    camera: Option<Point2>,
+    motion: Pose2,
+) -> FusionOutput {
+    let input = FusionInput {
+        stamp: t(secs),
+        clusters_in_lidar: clusters,
+        camera_in_lidar: camera,
+        prev_lidar_from_lidar: motion,
+        prior_in_lidar: None,
+    };
+    fsm.step(&input).unwrap()
+}
+
+/// A fused FSM tracking a leader standing at `leader` after a default bootstrap at 10 Hz.
+fn bootstrapped(leader: Point2) -> (LeaderFusion, f64) {
+    let mut fsm = LeaderFusion::new(FusionParams::default()).unwrap();
+    let mut secs = 0.0;
+    while fsm.state() == FusionState::Bootstrap {
+        still(
+            &mut fsm,
+            secs,
+            &[Point2::new(1.0, 2.5), leader],
+            Some(leader + Point2::new(0.1, -0.05)),
+        );
+        secs += 0.1;
+        assert!(secs < 2.0, "bootstrap never finished");
+    }
+    (fsm, secs)
+}
+
+#[test]
+fn bootstrap_elects_the_cluster_matching_the_box_after_enough_agreements() {
+    let mut fsm = LeaderFusion::new(FusionParams::default()).unwrap();
+    let leader = Point2::new(1.5, 0.1);
+    let clusters = [Point2::new(1.0, 2.5), leader];
+    for k in 0..5 {
+        let out = still(
+            &mut fsm,
+            0.1 * k as f64,
+            &clusters,
+            Some(leader + Point2::new(0.2, 0.0)),
+        );
+        assert_eq!(out.state, FusionState::Bootstrap, "step {k}");
+    }
+    let out = still(
+        &mut fsm,
+        0.5,
+        &clusters,
+        Some(leader + Point2::new(0.2, 0.0)),
+    );
+    assert_eq!(out.state, FusionState::Fused);
+    assert_eq!(out.cluster_index, Some(1));
+    assert_eq!(out.measurement_in_lidar, Some(leader));
+}
+
+#[test]
+fn bootstrap_ignores_people_outside_the_front_cone_and_restarts_on_a_gap() {
+    let mut fsm = LeaderFusion::new(FusionParams::default()).unwrap();
+    let side = Point2::new(0.5, 2.0);
+    for k in 0..20 {
+        assert_eq!(
+            still(&mut fsm, 0.1 * k as f64, &[side], Some(side)).state,
+            FusionState::Bootstrap
+        );
+    }
+    let leader = Point2::new(2.0, 0.0);
+    for k in 20..24 {
+        still(&mut fsm, 0.1 * k as f64, &[leader], Some(leader));
+    }
+    // One step without a box breaks the run of agreements.
+    still(&mut fsm, 2.4, &[leader], None);
+    // Five agreements span only 0.4 s: the sixth, 0.5 s after the first, elects.
+    for k in 25..30 {
+        assert_eq!(
+            still(&mut fsm, 0.1 * k as f64, &[leader], Some(leader)).state,
+            FusionState::Bootstrap
+        );
+    }
+    assert_eq!(
+        still(&mut fsm, 3.0, &[leader], Some(leader)).state,
+        FusionState::Fused
+    );
+}
+
+#[test]
+fn leader_outside_the_camera_cone_is_followed_by_lidar_alone() {
+    let (mut fsm, mut secs) = bootstrapped(Point2::new(1.5, 0.0));
+    // The leader walks sideways out of the camera's view at 1 m/s.
+    let mut leader = Point2::new(1.5, 0.0);
+    for _ in 0..30 {
+        leader = leader + Point2::new(0.0, 0.1);
+        let out = still(&mut fsm, secs, &[leader, Point2::new(4.0, -1.0)], None);
+        assert_eq!(out.state, FusionState::LidarOnly);
+        assert_eq!(out.measurement_in_lidar, Some(leader));
+        secs += 0.1;
+    }
+    let v = fsm.track.unwrap().velocity;
+    assert!(
+        (v.y - 1.0).abs() < 0.15 && v.x.abs() < 0.1,
+        "velocity {v:?}"
+    );
+}
+
+#[test]
+fn the_track_is_carried_through_the_robot_motion() {
+    let (mut fsm, mut secs) = bootstrapped(Point2::new(2.0, 0.0));
+    // The robot turns 90° left on the spot over 10 scans; the leader stands still in the
+    // world, so in ⟨L⟩ it swings round to the right (−y).
+    let step = Pose2::new(0.0, 0.0, std::f64::consts::FRAC_PI_2 / 10.0);
+    let mut lidar_in_start = Pose2::IDENTITY;
+    let leader_in_start = Point2::new(2.0, 0.0);
+    // A decoy that a tracker ignoring the motion would jump to: where the leader was.
+    let decoy = Point2::new(2.0, 0.0);
+    for _ in 0..10 {
+        lidar_in_start = lidar_in_start * step;
+        let leader = lidar_in_start.inverse() * leader_in_start;
+        let out = moving(&mut fsm, secs, &[leader, decoy], None, step);
+        assert_eq!(out.cluster_index, Some(0), "took the decoy at {secs}");
+        secs += 0.1;
+    }
+    let p = fsm.leader_in_lidar().unwrap();
+    assert!(p.distance(Point2::new(0.0, -2.0)) < 1e-9, "{p:?}");
+}
+
+#[test]
+fn a_box_on_another_person_is_rejected_while_the_lidar_keeps_the_track() {
+    let (mut fsm, mut secs) = bootstrapped(Point2::new(1.5, 0.0));
+    let other = Point2::new(2.5, 1.8);
+    for _ in 0..10 {
+        let out = still(&mut fsm, secs, &[Point2::new(1.5, 0.0), other], Some(other));
+        assert_eq!(out.state, FusionState::LidarOnly);
+        assert!(out.camera_rejected);
+        assert_eq!(out.cluster_index, Some(0));
+        secs += 0.1;
+    }
+    assert_eq!(fsm.stats().camera_rejections, 10);
+}
+
+#[test]
+fn camera_alone_holds_the_track_when_the_cluster_vanishes() {
+    let (mut fsm, mut secs) = bootstrapped(Point2::new(1.5, 0.0));
+    for _ in 0..5 {
+        let out = still(&mut fsm, secs, &[], Some(Point2::new(1.55, 0.05)));
+        assert_eq!(out.state, FusionState::CameraOnly);
+        assert!(out.measurement_in_lidar.is_some());
+        secs += 0.1;
+    }
+}
+
+#[test]
+fn without_any_sensor_the_track_coasts_then_is_lost_then_reacquired() {
+    let (mut fsm, mut secs) = bootstrapped(Point2::new(1.5, 0.0));
+    let mut states = Vec::new();
+    for _ in 0..25 {
+        states.push(still(&mut fsm, secs, &[Point2::new(5.0, 3.0)], None).state);
+        secs += 0.1;
+    }
+    assert_eq!(states[0], FusionState::Coasting);
+    assert!(
+        states[..19].iter().all(|&s| s == FusionState::Coasting),
+        "{states:?}"
+    );
+    assert_eq!(*states.last().unwrap(), FusionState::Lost);
+    assert!(fsm.leader_in_lidar().is_none());
+    assert_eq!(fsm.stats().losses, 1);
+    let leader = Point2::new(1.2, -0.2);
+    for _ in 0..6 {
+        still(&mut fsm, secs, &[leader], Some(leader));
+        secs += 0.1;
+    }
+    assert_eq!(fsm.state(), FusionState::Fused);
+}
+
+#[test]
+fn the_gate_grows_while_unseen_but_never_reaches_a_far_cluster() {
+    let (mut fsm, mut secs) = bootstrapped(Point2::new(1.5, 0.0));
+    let far = Point2::new(1.5, 1.3);
+    let mut gates = Vec::new();
+    for _ in 0..15 {
+        let out = still(&mut fsm, secs, &[far], None);
+        assert_eq!(
+            out.cluster_index, None,
+            "jumped to a cluster 1.3 m away at {secs}"
+        );
+        gates.push(out.gate_radius_m);
+        secs += 0.1;
+    }
+    assert!(gates.windows(2).all(|w| w[1] >= w[0]));
+    assert!((gates.last().unwrap() - FusionParams::default().gate_max_m).abs() < 1e-12);
+}
+
+#[test]
+fn a_prior_from_the_global_filter_centres_the_gate() {
+    let (mut fsm, secs) = bootstrapped(Point2::new(1.5, 0.0));
+    let input = FusionInput {
+        stamp: t(secs),
+        clusters_in_lidar: &[Point2::new(2.1, 0.0), Point2::new(1.0, 0.0)],
+        camera_in_lidar: None,
+        prev_lidar_from_lidar: Pose2::IDENTITY,
+        prior_in_lidar: Some(Point2::new(2.0, 0.0)),
+    };
+    let out = fsm.step(&input).unwrap();
+    assert_eq!(out.predicted_in_lidar, Some(Point2::new(2.0, 0.0)));
+    assert_eq!(out.cluster_index, Some(0));
+}
+
+#[test]
+fn bad_input_is_an_error_or_a_counted_skip_never_a_panic() {
+    let (mut fsm, secs) = bootstrapped(Point2::new(1.5, 0.0));
+    let state = fsm.state();
+    let nan = Point2::new(f64::NAN, 0.0);
+    let input = FusionInput {
+        stamp: t(secs - 1.0),
+        clusters_in_lidar: &[],
+        camera_in_lidar: None,
+        prev_lidar_from_lidar: Pose2::IDENTITY,
+        prior_in_lidar: None,
+    };
+    assert!(matches!(
+        fsm.step(&input),
+        Err(FusionError::TimeWentBackwards { .. })
+    ));
+    let input = FusionInput {
+        stamp: t(secs),
+        prev_lidar_from_lidar: Pose2::new(f64::INFINITY, 0.0, 0.0),
+        ..input
+    };
+    assert!(matches!(
+        fsm.step(&input),
+        Err(FusionError::NonFiniteMotion { .. })
+    ));
+    assert_eq!(fsm.state(), state);
+    let out = still(&mut fsm, secs, &[nan, Point2::new(1.5, 0.0)], Some(nan));
+    assert_eq!(out.skipped_non_finite, 2);
+    assert_eq!(out.cluster_index, Some(1));
+    assert_eq!(out.state, FusionState::LidarOnly);
+    assert!(fsm.start_at(t(secs), nan).is_err());
+    assert!(
+        LeaderFusion::new(FusionParams {
+            gate_max_m: 0.1,
+            ..FusionParams::default()
+        })
+        .is_err()
+    );
+}
+
+#[test]
+fn time_in_each_state_adds_up_to_the_elapsed_time() {
+    let (mut fsm, mut secs) = bootstrapped(Point2::new(1.5, 0.0));
+    for _ in 0..10 {
+        still(&mut fsm, secs, &[Point2::new(1.5, 0.0)], None);
+        secs += 0.1;
+    }
+    let stats = *fsm.stats();
+    let last = secs - 0.1;
+    assert!((stats.total_seconds() - last).abs() < 1e-6, "{stats:?}");
+    assert!(
+        (stats.seconds_in(FusionState::Bootstrap) - 0.5).abs() < 1e-6,
+        "{stats:?}"
+    );
+    assert!(
+        (stats.seconds_in(FusionState::LidarOnly) - (last - 0.6)).abs() < 1e-6,
+        "{stats:?}"
+    );
+}
