@@ -23,5 +23,9 @@ pub use clothoid::g1::{G1Derivatives, G1Fit, fit_g1, fit_g1_with_derivatives};
 pub use clothoid::path::{ClothoidPath, PathSample};
 pub use clothoid::project::Projection;
 pub use clothoid::segment::ClothoidSegment;
+pub use clothoid::spline::{
+    IncrementalSpline, IncrementalSplineParams, SplineEnds, SplineFit, SplineParams, fit_spline,
+    guess_angles,
+};
 pub use error::PathError;
 pub use fresnel::{fresnel_cs, generalized_fresnel, generalized_fresnel_0};

@@ -4,6 +4,7 @@ pub(crate) mod g1;
 pub(crate) mod path;
 pub(crate) mod project;
 pub(crate) mod segment;
+pub(crate) mod spline;
 
 #[cfg(test)]
 mod tests;
