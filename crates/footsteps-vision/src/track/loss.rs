@@ -1,0 +1,206 @@
+//! Loss detection shared by the trackers: when to trust a response, when to learn from
+//! it, when to call the target lost, where to look for it and when it is found again.
+//!
+//! A correlation filter always has *some* maximum, so a tracker that always moves to
+//! it and always learns the patch there drifts onto whatever covers the target (the
+//! pillar of the synthetic sequence). Here the confidence of every frame (the
+//! peak-to-sidelobe ratio) is compared with a running *reference*, the mean confidence
+//! of recent good frames, because its level depends on the target's texture and
+//! declines slowly as the model adapts:
+//!
+//! * below `update_ratio · reference` the box still moves but the model is not
+//!   updated, so a partial occluder is not learnt;
+//! * below `lost_ratio · reference` (or `lost_min`) the target is declared lost: the box
+//!   stays at the last good position and nothing is learnt;
+//! * while lost, the tracker searches candidate windows around where constant-velocity
+//!   motion would have taken the target, on a ring that grows with the frames lost, and
+//!   re-acquires the best candidate once its confidence is back above
+//!   `reacquire_ratio · reference` (a hysteresis above the loss threshold).
+
+/// Loss-detection thresholds, shared by MOSSE, KCF and CSRT (each has its defaults).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LossParams {
+    /// Declared lost below this fraction of the reference confidence (dimensionless).
+    /// Higher: loses sooner under occlusion; lower: tolerates more clutter, risks drift.
+    pub lost_ratio: f64,
+    /// Declared lost below this absolute confidence (PSR units), whatever the reference.
+    pub lost_min: f64,
+    /// The model learns only at or above this fraction of the reference (dimensionless).
+    pub update_ratio: f64,
+    /// Re-acquired at or above this fraction of the reference confidence (> `lost_ratio`).
+    pub reacquire_ratio: f64,
+    /// Re-acquired only at or above this absolute confidence (PSR units).
+    pub reacquire_min: f64,
+    /// Rate of the running mean of good-frame confidences (per frame, 0–1).
+    pub reference_rate: f64,
+    /// Search ring growth while lost, in window sizes per frame (dimensionless).
+    pub search_growth: f64,
+    /// Largest search radius while lost, in window sizes (dimensionless).
+    pub search_max: f64,
+    /// Frames without re-acquisition after which the constant-velocity prediction is
+    /// no longer extrapolated (the search then stays centred where it got to).
+    pub predict_frames: u32,
+}
+
+/// What the monitor makes of a tracking frame's confidence.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Verdict {
+    /// Trusted and learnt from.
+    Learn,
+    /// Trusted for the position, not learnt from.
+    Hold,
+    /// Not trusted: the target is lost.
+    Lost,
+}
+
+/// Running state of loss detection for one tracker.
+#[derive(Debug, Clone, Default)]
+pub struct LossMonitor {
+    reference: Option<f64>,
+    assessed: u32,
+    lost: bool,
+    frames_lost: u32,
+    velocity: (f64, f64),
+}
+
+impl LossMonitor {
+    /// Forgets everything (a new target).
+    pub fn reset(&mut self) {
+        *self = Self::default();
+    }
+
+    /// Whether the target is currently lost.
+    pub fn is_lost(&self) -> bool {
+        self.lost
+    }
+
+    /// Frames since the loss (0 while tracking).
+    pub fn frames_lost(&self) -> u32 {
+        self.frames_lost
+    }
+
+    /// The running reference confidence (None before the first update).
+    pub fn reference(&self) -> Option<f64> {
+        self.reference
+    }
+
+    /// Judges a tracking frame's confidence and updates the reference.
+    pub fn assess(&mut self, p: &LossParams, confidence: f64) -> Verdict {
+        let reference = *self.reference.get_or_insert(confidence);
+        if !confidence.is_finite()
+            || confidence < p.lost_min
+            || confidence < p.lost_ratio * reference
+        {
+            self.lost = true;
+            self.frames_lost = 0;
+            return Verdict::Lost;
+        }
+        // A plain running mean over the first frames, then an exponential one: the first
+        // responses, on a model learnt from one frame, are untypically sharp.
+        self.assessed += 1;
+        let rate = p.reference_rate.max(1.0 / self.assessed as f64);
+        self.reference = Some(reference + rate * (confidence - reference));
+        if confidence >= p.update_ratio * reference {
+            Verdict::Learn
+        } else {
+            Verdict::Hold
+        }
+    }
+
+    /// Records the target's motion between two tracked frames (px), for prediction.
+    pub fn observe_motion(&mut self, dx: f64, dy: f64) {
+        const RATE: f64 = 0.3;
+        self.velocity.0 += RATE * (dx - self.velocity.0);
+        self.velocity.1 += RATE * (dy - self.velocity.1);
+    }
+
+    /// Starts a lost frame: counts it and returns the candidate window centres to try,
+    /// best guess first, around the last good centre `(cx, cy)` for windows of `w × h`.
+    pub fn search_centres(
+        &mut self,
+        p: &LossParams,
+        cx: f64,
+        cy: f64,
+        w: f64,
+        h: f64,
+    ) -> Vec<(f64, f64)> {
+        self.frames_lost += 1;
+        let k = self.frames_lost.min(p.predict_frames) as f64;
+        let (pcx, pcy) = (cx + self.velocity.0 * k, cy + self.velocity.1 * k);
+        let radius = (p.search_growth * self.frames_lost as f64).min(p.search_max);
+        let mut out = vec![(pcx, pcy), (cx, cy)];
+        // Half-window steps keep neighbouring candidates' search areas overlapping.
+        let rings = (radius / 0.5).floor() as i32;
+        for ring in 1..=rings {
+            let r = ring as f64 * 0.5;
+            for (ox, oy) in [
+                (1.0, 0.0),
+                (-1.0, 0.0),
+                (0.0, 1.0),
+                (0.0, -1.0),
+                (1.0, 1.0),
+                (-1.0, 1.0),
+                (1.0, -1.0),
+                (-1.0, -1.0),
+            ] {
+                out.push((pcx + ox * r * w, pcy + oy * r * h));
+            }
+        }
+        out
+    }
+
+    /// Whether a lost target's best candidate confidence is good enough to re-acquire;
+    /// if so, the monitor returns to tracking.
+    pub fn try_reacquire(&mut self, p: &LossParams, confidence: f64) -> bool {
+        let reference = self.reference.unwrap_or(confidence);
+        let ok = confidence.is_finite()
+            && confidence >= p.reacquire_min
+            && confidence >= p.reacquire_ratio * reference;
+        if ok {
+            self.lost = false;
+            self.frames_lost = 0;
+            self.velocity = (0.0, 0.0);
+        }
+        ok
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn params() -> LossParams {
+        LossParams {
+            lost_ratio: 0.4,
+            lost_min: 5.0,
+            update_ratio: 0.7,
+            reacquire_ratio: 0.6,
+            reacquire_min: 6.0,
+            reference_rate: 0.1,
+            search_growth: 0.25,
+            search_max: 1.0,
+            predict_frames: 30,
+        }
+    }
+
+    #[test]
+    fn hysteresis_between_loss_and_reacquisition() {
+        let p = params();
+        let mut m = LossMonitor::default();
+        assert_eq!(m.assess(&p, 20.0), Verdict::Learn);
+        assert_eq!(m.assess(&p, 12.0), Verdict::Hold);
+        assert_eq!(m.reference(), Some(16.0));
+        assert_eq!(m.assess(&p, 6.0), Verdict::Lost);
+        assert!(m.is_lost());
+        m.observe_motion(2.0, 0.0);
+        let c = m.search_centres(&p, 100.0, 50.0, 40.0, 80.0);
+        assert_eq!(c[0], (100.6, 50.0));
+        assert_eq!(c.len(), 2);
+        // Between the loss and the re-acquisition thresholds: still lost.
+        assert!(!m.try_reacquire(&p, 9.0));
+        let c = m.search_centres(&p, 100.0, 50.0, 40.0, 80.0);
+        assert_eq!(c.len(), 2 + 8);
+        assert!(m.try_reacquire(&p, 12.0));
+        assert!(!m.is_lost());
+    }
+}
