@@ -1,0 +1,124 @@
+//! What the supervisor reports: its motion states, and an event with a reason for every
+//! change of state, of the alarm, or a rejected input (for logs and for a notification
+//! device such as the paper's buzzer).
+
+use footsteps_core::Timestamp;
+use serde::{Deserialize, Serialize};
+
+/// What the supervisor lets the robot do.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+pub enum MotionState {
+    /// Stopped: no valid path ahead (none yet, unusable, or the robot is off it).
+    Idle,
+    /// Driving along the path.
+    Following,
+    /// An obstacle is in the corridor ahead: driving slowly, ready to stop before it.
+    Slowing,
+    /// Stopped in front of an obstacle (or without fresh LIDAR data), waiting for it to clear.
+    Blocked,
+    /// Stopped at the following distance behind the leader, waiting for the leader to walk on.
+    Holding,
+    /// Stopped at the end of a stored path (teach and repeat).
+    Arrived,
+    /// Stopped because the estimator reported a fault; waits for its re-initialisation.
+    Fault,
+}
+
+/// Why something happened.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub enum Reason {
+    /// A usable path is available and the robot is on it.
+    PathAvailable,
+    /// No path was given, or it is empty.
+    NoPath,
+    /// The path could not project the robot's pose (non-finite values).
+    PathUnusable,
+    /// The robot's pose is not finite.
+    InvalidPose,
+    /// The robot is too far from the path to follow it safely.
+    OffPath {
+        /// Lateral error (m).
+        lateral_m: f64,
+        /// Heading error (rad).
+        heading_error_rad: f64,
+    },
+    /// LIDAR points are inside the corridor ahead.
+    ObstacleAhead {
+        /// Arc-length distance from the robot to the obstacle (m).
+        distance_m: f64,
+    },
+    /// The robot has stopped in front of an obstacle.
+    StoppedForObstacle {
+        /// Arc-length distance from the robot to the obstacle (m).
+        distance_m: f64,
+    },
+    /// The corridor has been clear long enough.
+    ObstacleCleared,
+    /// No LIDAR scan for longer than the timeout: the way ahead is unknown.
+    NoScan {
+        /// Seconds since the last scan (infinite if none ever came).
+        age_s: f64,
+    },
+    /// LIDAR scans arrive again.
+    ScanResumed,
+    /// The robot reached the following distance behind the leader.
+    ReachedFollowDistance,
+    /// The leader walked on: the path grew beyond the following distance again.
+    LeaderMovedOn,
+    /// The end of the stored path was reached.
+    EndOfPath,
+    /// The stored path grew beyond the robot again.
+    PathExtended,
+    /// The estimator reported a fault.
+    EstimatorFault,
+    /// The estimator is healthy again after a fault.
+    EstimatorRecovered,
+    /// The leader is farther along the path than the alarm distance.
+    LeaderTooFar {
+        /// Arc-length distance from the robot to the path's end (m).
+        distance_m: f64,
+    },
+    /// The estimator has lost the leader.
+    LeaderLost,
+    /// The leader is tracked and near enough again.
+    LeaderBack {
+        /// Arc-length distance from the robot to the path's end (m).
+        distance_m: f64,
+    },
+    /// A step's timestamp was not after the previous one; the step was skipped.
+    TimeNotIncreasing {
+        /// Previous step's time (ns).
+        previous_nanos: i64,
+        /// This step's time (ns).
+        now_nanos: i64,
+    },
+}
+
+/// What changed.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub enum EventKind {
+    /// The motion state changed.
+    State {
+        /// The state before.
+        from: MotionState,
+        /// The state after.
+        to: MotionState,
+    },
+    /// The alarm (call the leader back) was switched on.
+    AlarmOn,
+    /// The alarm was switched off.
+    AlarmOff,
+    /// An input was rejected; the previous command was repeated.
+    InputRejected,
+}
+
+/// One thing that happened in a step, with its time and reason.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Event {
+    /// Time of the step that produced it.
+    pub stamp: Timestamp,
+    /// What changed.
+    pub kind: EventKind,
+    /// Why.
+    pub reason: Reason,
+}
