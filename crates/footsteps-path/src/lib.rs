@@ -18,6 +18,7 @@
 mod clothoid;
 mod error;
 mod fresnel;
+mod loess;
 
 pub use clothoid::g1::{G1Derivatives, G1Fit, fit_g1, fit_g1_with_derivatives};
 pub use clothoid::path::{ClothoidPath, PathSample};
@@ -29,3 +30,7 @@ pub use clothoid::spline::{
 };
 pub use error::PathError;
 pub use fresnel::{fresnel_cs, generalized_fresnel, generalized_fresnel_0};
+pub use loess::{
+    IncrementalLoess, IncrementalLoessParams, LoessParams, SmoothedPoint, lowess, lowess_xy,
+    neighbour_count,
+};
