@@ -50,6 +50,11 @@ pub struct LeaderFilterParams {
     /// velocity. Default 1.0 s; after a longer gap initialisation restarts from the newer
     /// measurement (the difference would average over unknown motion).
     pub max_init_gap_s: f64,
+    /// Whether the two-point initialisation includes the position–velocity cross-covariance
+    /// R/dt that differencing implies. Default false, as the reference does (its CV RMSE on
+    /// the walk, 0.0342 m, is reproduced only so); true is the exact covariance of the
+    /// differencing and gives 0.0341 m there.
+    pub init_cross_covariance: bool,
     /// When the uncertainty counts as a fault.
     pub fault: FaultParams,
 }
@@ -65,6 +70,7 @@ impl Default for LeaderFilterParams {
             initial_cv_probability: 0.5,
             initial_omega_sigma: 0.5,
             max_init_gap_s: 1.0,
+            init_cross_covariance: false,
             fault: FaultParams::default(),
         }
     }
@@ -367,7 +373,8 @@ impl LeaderFilter {
                     };
                     return Ok(None);
                 }
-                let (x, p) = two_point_init(&z0, &r0, &z1, &r1, dt);
+                let (x, p) =
+                    two_point_init(&z0, &r0, &z1, &r1, dt, self.params.init_cross_covariance);
                 let models = self.models_from(stamp, x, p);
                 Ok(Some(self.commit(models, true)))
             }
@@ -423,6 +430,9 @@ impl LeaderFilter {
                 &m.uni.state,
                 &m.uni.covariance,
             );
+            // The unicycle start is mixed in its own space (heading and speed keep their
+            // correlations); for GPB1 it is the same mixture as the CV start, only in other
+            // coordinates.
             let (x1, p1) =
                 mix_unicycle(&[(w[1][1], m.uni.state, m.uni.covariance), (w[0][1], cx, cp)]);
             cv.state = x0;
@@ -505,20 +515,23 @@ impl LeaderFilter {
 }
 
 /// Two-point differencing: position from the newer measurement, velocity from the
-/// difference, with the covariance that this linear map implies.
+/// difference; covariance diag(R₁, (R₀ + R₁)/dt²), plus the cross term R₁/dt when asked.
 fn two_point_init(
     z0: &Vector2<f64>,
     r0: &Matrix2<f64>,
     z1: &Vector2<f64>,
     r1: &Matrix2<f64>,
     dt: f64,
+    cross_covariance: bool,
 ) -> (Vector4<f64>, Matrix4<f64>) {
     let v = (z1 - z0) / dt;
     let x = Vector4::new(z1[0], z1[1], v[0], v[1]);
     let mut p = Matrix4::zeros();
     p.fixed_view_mut::<2, 2>(0, 0).copy_from(r1);
-    p.fixed_view_mut::<2, 2>(0, 2).copy_from(&(r1 / dt));
-    p.fixed_view_mut::<2, 2>(2, 0).copy_from(&(r1 / dt));
+    if cross_covariance {
+        p.fixed_view_mut::<2, 2>(0, 2).copy_from(&(r1 / dt));
+        p.fixed_view_mut::<2, 2>(2, 0).copy_from(&(r1 / dt));
+    }
     p.fixed_view_mut::<2, 2>(2, 2)
         .copy_from(&((r0 + r1) / (dt * dt)));
     (x, p)
