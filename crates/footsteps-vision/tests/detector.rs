@@ -1,5 +1,7 @@
 //! The SSD detector against TensorFlow's full graph on the reference images.
 
+#![allow(clippy::unwrap_used)]
+
 mod common;
 
 use footsteps_core::BoxPx;

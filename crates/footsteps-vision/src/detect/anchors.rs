@@ -70,6 +70,7 @@ pub fn ssd_anchors() -> Vec<Anchor> {
 }
 
 #[cfg(test)]
+#[allow(clippy::unwrap_used)]
 mod tests {
     use super::*;
 

@@ -58,3 +58,53 @@ pub fn load_rgb(path: &Path) -> Result<RgbImage, ImageError> {
     }
     Ok(rgb)
 }
+
+/// Errors of [`image_files_in`].
+#[derive(Debug, thiserror::Error)]
+pub enum ImageDirError {
+    /// The folder could not be listed.
+    #[error("cannot list folder {}: {reason}", dir.display())]
+    Unlistable {
+        /// The folder.
+        dir: PathBuf,
+        /// What the OS said.
+        reason: String,
+    },
+    /// The folder holds no file with an image extension.
+    #[error("folder {} holds no images (.png, .jpg, .jpeg, .ppm, .pgm, .pnm)", dir.display())]
+    NoImages {
+        /// The folder.
+        dir: PathBuf,
+    },
+}
+
+/// The image files (by extension: png, jpg, jpeg, ppm, pgm, pnm) in a folder, sorted by
+/// name so that frame sequences come in order. Not recursive.
+pub fn image_files_in(dir: &Path) -> Result<Vec<PathBuf>, ImageDirError> {
+    let entries = std::fs::read_dir(dir).map_err(|e| ImageDirError::Unlistable {
+        dir: dir.to_path_buf(),
+        reason: e.to_string(),
+    })?;
+    let mut files: Vec<PathBuf> = entries
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| p.is_file())
+        .filter(|p| {
+            p.extension()
+                .and_then(|e| e.to_str())
+                .map(|e| {
+                    matches!(
+                        e.to_ascii_lowercase().as_str(),
+                        "png" | "jpg" | "jpeg" | "ppm" | "pgm" | "pnm"
+                    )
+                })
+                .unwrap_or(false)
+        })
+        .collect();
+    files.sort();
+    if files.is_empty() {
+        return Err(ImageDirError::NoImages {
+            dir: dir.to_path_buf(),
+        });
+    }
+    Ok(files)
+}

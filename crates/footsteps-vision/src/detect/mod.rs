@@ -10,7 +10,7 @@ mod image_io;
 pub mod nms;
 mod ssd;
 
-pub use image_io::{ImageError, load_rgb, to_rgb};
+pub use image_io::{ImageDirError, ImageError, image_files_in, load_rgb, to_rgb};
 pub use ssd::{SsdDetector, preprocess_ssd};
 
 use footsteps_core::{BoxPx, RgbImage};

@@ -86,6 +86,7 @@ pub fn non_max_suppression(
 }
 
 #[cfg(test)]
+#[allow(clippy::unwrap_used)]
 mod tests {
     use super::*;
 

@@ -1,5 +1,7 @@
 //! Helpers shared by the integration tests that need the real networks.
 
+#![allow(clippy::unwrap_used)]
+
 #![allow(dead_code)]
 
 use std::path::PathBuf;

@@ -1,0 +1,155 @@
+//! MobileNetV2 ImageNet features on tract-onnx.
+
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+
+use footsteps_core::RgbImage;
+use image::imageops::FilterType;
+use tract_onnx::prelude::*;
+
+use super::{AppearanceEmbedder, EmbedError, Embedding, l2_normalised};
+use crate::models::{EMBEDDER_FILE, ModelError, model_path};
+
+/// Side of the square network input (px).
+pub const EMBEDDER_INPUT_SIDE: u32 = 224;
+/// Length of the feature vector.
+pub const EMBEDDING_DIM: usize = 1280;
+/// ImageNet channel means (RGB, on values scaled to 0..1).
+const MEAN: [f32; 3] = [0.485, 0.456, 0.406];
+/// ImageNet channel standard deviations.
+const STD: [f32; 3] = [0.229, 0.224, 0.225];
+
+/// The MobileNetV2 embedder: loaded and optimised once, run on batches of crops.
+#[derive(Debug)]
+pub struct MobileNetEmbedder {
+    plan: Arc<TypedRunnableModel>,
+    max_batch: usize,
+    file: PathBuf,
+}
+
+/// Writes one crop as normalised NCHW planes into `out` (3·224·224 values): bilinear
+/// resize to 224x224, scale to 0..1, subtract the ImageNet mean, divide by its std.
+pub fn preprocess_embedder(crop: &RgbImage, out: &mut [f32]) {
+    let side = EMBEDDER_INPUT_SIDE;
+    let resized;
+    let img = if crop.dimensions() == (side, side) {
+        crop
+    } else {
+        resized = image::imageops::resize(crop, side, side, FilterType::Triangle);
+        &resized
+    };
+    let plane = (side * side) as usize;
+    for (i, px) in img.as_raw().chunks_exact(3).enumerate() {
+        for c in 0..3 {
+            if let Some(slot) = out.get_mut(c * plane + i) {
+                *slot = (f32::from(px[c]) / 255.0 - MEAN[c]) / STD[c];
+            }
+        }
+    }
+}
+
+impl MobileNetEmbedder {
+    /// Loads the embedder from the models folder; batches are split into chunks of at
+    /// most `max_batch` crops (8 is a good value on a CPU: larger ones gain little).
+    pub fn new(max_batch: usize) -> Result<Self, EmbedError> {
+        Self::from_file(&model_path(EMBEDDER_FILE)?, max_batch)
+    }
+
+    /// Loads the embedder from a given ONNX file.
+    pub fn from_file(file: &Path, max_batch: usize) -> Result<Self, EmbedError> {
+        if max_batch == 0 {
+            return Err(EmbedError::InvalidParam {
+                name: "max_batch",
+                value: max_batch,
+            });
+        }
+        if !file.is_file() {
+            return Err(ModelError::Missing {
+                file: file.to_path_buf(),
+            }
+            .into());
+        }
+        let plan = tract_onnx::onnx()
+            .model_for_path(file)
+            .and_then(|m| m.into_optimized())
+            .and_then(|m| m.into_runnable())
+            .map_err(|e| ModelError::Corrupt {
+                file: file.to_path_buf(),
+                reason: format!("{e:#}"),
+            })?;
+        Ok(Self {
+            plan,
+            max_batch,
+            file: file.to_path_buf(),
+        })
+    }
+
+    /// Runs the network on a preprocessed NCHW batch of `n` inputs and returns the raw
+    /// (not normalised) 1280-d features of each.
+    pub fn run_tensor(&self, data: Vec<f32>, n: usize) -> Result<Vec<Vec<f32>>, EmbedError> {
+        let side = EMBEDDER_INPUT_SIDE as usize;
+        let inference = |reason: String| ModelError::Inference {
+            file: self.file.clone(),
+            reason,
+        };
+        let input = tract_ndarray::Array4::from_shape_vec((n, 3, side, side), data)
+            .map_err(|e| inference(format!("input tensor: {e}")))?;
+        let outputs = self
+            .plan
+            .run(tvec!(Tensor::from(input).into()))
+            .map_err(|e| inference(format!("{e:#}")))?;
+        let features = outputs
+            .first()
+            .ok_or_else(|| inference("no output".into()))?;
+        let view = features
+            .to_plain_array_view::<f32>()
+            .map_err(|e| inference(format!("{e:#}")))?;
+        if view.len() != n * EMBEDDING_DIM {
+            return Err(ModelError::UnexpectedShape {
+                file: self.file.clone(),
+                reason: format!(
+                    "{} output values for {n} inputs, expected {}",
+                    view.len(),
+                    n * EMBEDDING_DIM
+                ),
+            }
+            .into());
+        }
+        let flat: Vec<f32> = view.iter().copied().collect();
+        Ok(flat
+            .chunks_exact(EMBEDDING_DIM)
+            .map(<[f32]>::to_vec)
+            .collect())
+    }
+}
+
+impl AppearanceEmbedder for MobileNetEmbedder {
+    fn dim(&self) -> usize {
+        EMBEDDING_DIM
+    }
+
+    fn embed(&mut self, crops: &[&RgbImage]) -> Result<Vec<Embedding>, EmbedError> {
+        for (index, crop) in crops.iter().enumerate() {
+            if crop.width() == 0 || crop.height() == 0 {
+                return Err(EmbedError::EmptyCrop {
+                    index,
+                    width_px: crop.width(),
+                    height_px: crop.height(),
+                });
+            }
+        }
+        let per = 3 * (EMBEDDER_INPUT_SIDE * EMBEDDER_INPUT_SIDE) as usize;
+        let mut out = Vec::with_capacity(crops.len());
+        for (chunk_index, chunk) in crops.chunks(self.max_batch).enumerate() {
+            let mut data = vec![0.0f32; per * chunk.len()];
+            for (crop, slot) in chunk.iter().zip(data.chunks_exact_mut(per)) {
+                preprocess_embedder(crop, slot);
+            }
+            for (i, raw) in self.run_tensor(data, chunk.len())?.into_iter().enumerate() {
+                let index = chunk_index * self.max_batch + i;
+                out.push(l2_normalised(raw).ok_or(EmbedError::Degenerate { index })?);
+            }
+        }
+        Ok(out)
+    }
+}

@@ -1,0 +1,126 @@
+//! The MobileNetV2 embedder: tract on the converted graph against an independent numpy
+//! forward pass, and the separation of people on ccf_test.
+
+#![allow(clippy::unwrap_used)]
+
+mod common;
+
+use footsteps_vision::detect::load_rgb;
+use footsteps_vision::embed::{AppearanceEmbedder, EMBEDDING_DIM, MobileNetEmbedder};
+use footsteps_vision::models::{EMBEDDER_REFERENCE_FILE, model_path};
+
+/// The synthetic inputs of scripts/convert_embedder.py, NCHW for one image.
+fn synthetic_input(which: usize) -> Vec<f32> {
+    let mut v = Vec::with_capacity(3 * 224 * 224);
+    for c in 0..3 {
+        for h in 0..224 {
+            for w in 0..224 {
+                let (c, h, w) = (c as f64, h as f64, w as f64);
+                let x = if which == 0 {
+                    2.0 * (0.05 * (h + 1.0) * (c + 1.0)).sin() * (0.031 * w).cos()
+                } else {
+                    1.5 * (0.02 * h + 0.07 * w + c).cos()
+                };
+                v.push(x as f32);
+            }
+        }
+    }
+    v
+}
+
+#[test]
+fn tract_matches_the_numpy_forward_pass_batched_and_alone() {
+    common::ensure_models();
+    let text = std::fs::read_to_string(model_path(EMBEDDER_REFERENCE_FILE).unwrap()).unwrap();
+    let reference: serde_json::Value = serde_json::from_str(&text).unwrap();
+    let want: Vec<Vec<f64>> = reference["features"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|f| {
+            f.as_array()
+                .unwrap()
+                .iter()
+                .map(|x| x.as_f64().unwrap())
+                .collect()
+        })
+        .collect();
+    let embedder = MobileNetEmbedder::new(2).unwrap();
+    let mut batch = synthetic_input(0);
+    batch.extend(synthetic_input(1));
+    let got = embedder.run_tensor(batch, 2).unwrap();
+    let alone = embedder.run_tensor(synthetic_input(1), 1).unwrap();
+    for (g, w) in got.iter().zip(&want) {
+        assert_eq!(g.len(), EMBEDDING_DIM);
+        let max_err = g
+            .iter()
+            .zip(w)
+            .map(|(a, b)| (f64::from(*a) - b).abs())
+            .fold(0.0, f64::max);
+        let max_val = w.iter().cloned().fold(0.0, f64::max);
+        eprintln!("max abs error {max_err:.2e} on values up to {max_val:.2}");
+        assert!(max_val > 1.0, "the reference is not trivial");
+        assert!(max_err < 1e-3, "tract differs from numpy by {max_err}");
+    }
+    let diff = alone[0]
+        .iter()
+        .zip(&got[1])
+        .map(|(a, b)| (a - b).abs())
+        .fold(0.0f32, f32::max);
+    assert!(diff < 1e-4, "batching changed a result by {diff}");
+}
+
+fn cosine(a: &[f32], b: &[f32]) -> f32 {
+    a.iter().zip(b).map(|(x, y)| x * y).sum()
+}
+
+#[test]
+fn embeddings_are_unit_vectors_and_the_same_person_is_closer() {
+    common::ensure_models();
+    let mut embedder = MobileNetEmbedder::new(8).unwrap();
+    let load = |name: &str| load_rgb(&common::testdata(&format!("ccf/{name}.jpg"))).unwrap();
+    let names = ["p01", "p02", "p09", "n08-01", "n08-02", "n12-01"];
+    let crops: Vec<_> = names.iter().map(|n| load(n)).collect();
+    let refs: Vec<_> = crops.iter().collect();
+    let e = embedder.embed(&refs).unwrap();
+    for v in &e {
+        let norm: f32 = v.iter().map(|x| x * x).sum::<f32>().sqrt();
+        assert!((norm - 1.0).abs() < 1e-4);
+    }
+    // Same target person (p01 vs p02, p09) against different people (n08, n12).
+    let same = cosine(&e[0], &e[1]).min(cosine(&e[0], &e[2]));
+    let other = cosine(&e[0], &e[3]).max(cosine(&e[0], &e[5]));
+    eprintln!("same-person cosine {same:.3}, other-person cosine {other:.3}");
+    assert!(same > other);
+    // Two views of n08 are closer to each other than to the target.
+    assert!(cosine(&e[3], &e[4]) > cosine(&e[3], &e[0]));
+}
+
+#[test]
+fn empty_crops_and_grey_or_rgba_images() {
+    common::ensure_models();
+    let mut embedder = MobileNetEmbedder::new(4).unwrap();
+    let empty = footsteps_core::RgbImage::new(0, 5);
+    let ok = footsteps_core::RgbImage::from_pixel(10, 20, image::Rgb([90, 120, 30]));
+    let err = embedder.embed(&[&ok, &empty]).unwrap_err();
+    assert!(err.to_string().contains("crop 1"), "{err}");
+    assert!(embedder.embed(&[]).unwrap().is_empty());
+    // Grey and RGBA inputs are converted to RGB on loading, and embed like their RGB twin.
+    let dir = std::env::temp_dir().join(format!("footsteps-vision-colour-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let grey = image::GrayImage::from_fn(30, 60, |x, y| image::Luma([(x * 5 + y * 3) as u8]));
+    let grey_path = dir.join("grey.png");
+    grey.save(&grey_path).unwrap();
+    let rgba = image::RgbaImage::from_fn(30, 60, |x, y| {
+        let g = (x * 5 + y * 3) as u8;
+        image::Rgba([g, g, g, 77])
+    });
+    let rgba_path = dir.join("rgba.png");
+    rgba.save(&rgba_path).unwrap();
+    let a = load_rgb(&grey_path).unwrap();
+    let b = load_rgb(&rgba_path).unwrap();
+    assert_eq!(a, b);
+    let e = embedder.embed(&[&a, &b]).unwrap();
+    assert!(cosine(&e[0], &e[1]) > 0.9999);
+    std::fs::remove_dir_all(&dir).ok();
+}
