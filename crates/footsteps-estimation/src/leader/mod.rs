@@ -1,0 +1,484 @@
+//! The leader in the world (§III-B + §III-D): one [`LeaderTracker`] that a pipeline feeds
+//! odometry, scans and the camera's leader points, and that answers where the leader is
+//! in ⟨L⟩ and in ⟨W⟩.
+//!
+//! ```text
+//!  Odometry ──▶ on_odometry ─┐ (pose at the scan's time, extrapolated by the twist)
+//!  camera point in ⟨L⟩ ──▶ on_camera_point (kept until the next scan)
+//!  LaserScan ──▶ on_scan:
+//!      cluster (cluster.rs) ─▶ person candidates in ⟨L_k⟩
+//!      localise (MapLocalizer, or dead reckoning) ─▶ world_from_robot
+//!      prior = GPB1 predicted to the scan, through lidar_from_world ─▶ ⟨L_k⟩
+//!      fusion FSM (motion L_{k−1}→L_k from odometry, gate, state) ─▶ measurement in ⟨L_k⟩
+//!      world_from_robot · robot_from_lidar · measurement ─▶ GPB1 update in ⟨W⟩
+//!  ◀── LeaderUpdate { state, leader in ⟨L⟩ and ⟨W⟩, velocity, fault, robot pose }
+//! ```
+//!
+//! The local FSM uses the *odometry* increment between scans (smooth, as the paper's
+//! eq. 1), the world filter uses the *localised* pose (drift-free). The filtered world
+//! position comes back, predicted to the next stamp, as the prior that centres the fusion
+//! gate and as [`LeaderTracker::prior_in_lidar`] for the vision gate.
+//!
+//! Before the first odometry message the robot is taken to stand still. A camera point
+//! older than [`LeaderTrackerParams::max_camera_age_s`] at the scan is dropped. When the
+//! FSM loses the leader, the world filter only predicts (so its uncertainty grows and its
+//! fault monitor can stop the robot); when the FSM re-acquires, the filter restarts.
+
+#[cfg(test)]
+#[allow(clippy::unwrap_used)]
+mod tests;
+
+use crate::cluster::{ClusterError, ClusterOutput, ClusterParams, LaserClusterer};
+use crate::filter::{FilterError, LeaderEstimate, LeaderFilter, LeaderFilterParams};
+use crate::fusion::{
+    FusionError, FusionInput, FusionOutput, FusionParams, FusionState, FusionStats, LeaderFusion,
+};
+use crate::localization::{LocalizationError, LocalizationStats, LocalizationUpdate, MapLocalizer};
+use footsteps_core::{LaserScan, MessageError, Odometry, Point2, Pose2, Timestamp, unicycle_step};
+use nalgebra::Matrix2;
+use thiserror::Error;
+
+/// Why a tracker call failed; the tracker is unchanged after an error.
+#[derive(Debug, Clone, PartialEq, Error)]
+pub enum LeaderError {
+    /// The scan could not be clustered (a broken header).
+    #[error(transparent)]
+    Cluster(#[from] ClusterError),
+    /// The fusion FSM refused the step.
+    #[error(transparent)]
+    Fusion(#[from] FusionError),
+    /// The localiser refused the scan.
+    #[error(transparent)]
+    Localization(#[from] LocalizationError),
+    /// The world filter refused the step.
+    #[error(transparent)]
+    Filter(#[from] FilterError),
+    /// An odometry message breaks its invariants (non-finite pose or twist).
+    #[error("invalid odometry: {0}")]
+    InvalidOdometry(#[from] MessageError),
+    /// A message is older than one already processed on the same input.
+    #[error("{input} timestamp went backwards: {current} after {previous}")]
+    TimeWentBackwards {
+        /// `odometry`, `scan` or `camera`.
+        input: &'static str,
+        /// The newest stamp seen on that input.
+        previous: Timestamp,
+        /// The stamp offered now.
+        current: Timestamp,
+    },
+    /// A camera point with a NaN or infinite coordinate.
+    #[error("non-finite camera point ({x}, {y})")]
+    NonFiniteCamera {
+        /// x (m).
+        x: f64,
+        /// y (m).
+        y: f64,
+    },
+}
+
+/// Parameters of [`LeaderTracker`]: one block per stage plus the glue.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LeaderTrackerParams {
+    /// LIDAR clustering.
+    pub cluster: ClusterParams,
+    /// The fusion FSM.
+    pub fusion: FusionParams,
+    /// The world filter (GPB1 by default).
+    pub filter: LeaderFilterParams,
+    /// Standard deviation (m) of a LIDAR leader measurement in ⟨W⟩, default 0.08: leg
+    /// pair centroid noise plus the localisation error.
+    pub lidar_sigma_m: f64,
+    /// Standard deviation (m) of a camera-only leader measurement, default 0.2 (depth).
+    pub camera_sigma_m: f64,
+    /// Oldest camera point (s before the scan) still fused with it, default 0.15.
+    pub max_camera_age_s: f64,
+    /// Longest extrapolation (s) of the last odometry to a scan's time by its twist,
+    /// default 0.2; older odometry is used as it is.
+    pub max_odometry_extrapolation_s: f64,
+    /// Whether the world filter's prediction centres the fusion gate, default true.
+    pub use_filter_prior: bool,
+}
+
+impl Default for LeaderTrackerParams {
+    fn default() -> Self {
+        Self {
+            cluster: ClusterParams::default(),
+            fusion: FusionParams::default(),
+            filter: LeaderFilterParams::default(),
+            lidar_sigma_m: 0.08,
+            camera_sigma_m: 0.2,
+            max_camera_age_s: 0.15,
+            max_odometry_extrapolation_s: 0.2,
+            use_filter_prior: true,
+        }
+    }
+}
+
+/// Everything one scan produced.
+#[derive(Debug, Clone, PartialEq)]
+pub struct LeaderUpdate {
+    /// The scan's stamp.
+    pub stamp: Timestamp,
+    /// The fusion FSM's step (state, measurement, gate) in ⟨L_k⟩.
+    pub fusion: FusionOutput,
+    /// Person candidates of this scan (centroids in ⟨L_k⟩) that the FSM chose among.
+    pub candidates_in_lidar: Vec<Point2>,
+    /// The robot pose used for this scan.
+    pub world_from_robot: Pose2,
+    /// The localiser's report, when a map localiser is in use.
+    pub localization: Option<LocalizationUpdate>,
+    /// The accepted measurement mapped to ⟨W⟩.
+    pub measurement_in_world: Option<Point2>,
+    /// The world filter's estimate after this scan (`None` while it initialises).
+    pub estimate: Option<LeaderEstimate>,
+    /// Whether the world filter's fault is raised (the robot must stop).
+    pub fault: bool,
+}
+
+impl LeaderUpdate {
+    /// The filtered leader position in ⟨W⟩, if the filter is running.
+    pub fn leader_in_world(&self) -> Option<Point2> {
+        self.estimate.as_ref().map(|e| e.position)
+    }
+}
+
+/// Where the robot pose comes from.
+#[derive(Debug, Clone)]
+enum PoseSource {
+    /// Dead reckoning: `world_from_robot = world_from_odom · odom_from_robot`.
+    Odometry { world_from_odom: Pose2 },
+    /// Scan-to-map localisation.
+    Map(Box<MapLocalizer>),
+}
+
+/// Scans, odometry and camera points in; the leader in ⟨L⟩ and ⟨W⟩ out. See the module
+/// docs.
+#[derive(Debug, Clone)]
+pub struct LeaderTracker {
+    params: LeaderTrackerParams,
+    clusterer: LaserClusterer,
+    fusion: LeaderFusion,
+    filter: LeaderFilter,
+    pose_source: PoseSource,
+    robot_from_lidar: Pose2,
+    world_from_robot: Pose2,
+    last_odometry: Option<Odometry>,
+    /// The odometry pose at the previous scan, for the motion between scans.
+    odom_at_last_scan: Option<Pose2>,
+    last_scan_stamp: Option<Timestamp>,
+    camera: Option<(Timestamp, Point2)>,
+    last_camera_stamp: Option<Timestamp>,
+    stale_camera_points: u64,
+}
+
+impl LeaderTracker {
+    /// A tracker that dead-reckons the robot pose from odometry, starting at
+    /// `world_from_robot` when the first odometry message arrives.
+    pub fn new(
+        params: LeaderTrackerParams,
+        robot_from_lidar: Pose2,
+        world_from_robot: Pose2,
+    ) -> Result<Self, LeaderError> {
+        Self::build(
+            params,
+            robot_from_lidar,
+            world_from_robot,
+            PoseSource::Odometry {
+                world_from_odom: Pose2::IDENTITY,
+            },
+        )
+    }
+
+    /// A tracker that localises the robot against a map with `localizer` (which knows
+    /// the LIDAR mount and the start pose).
+    pub fn with_localizer(
+        params: LeaderTrackerParams,
+        robot_from_lidar: Pose2,
+        localizer: MapLocalizer,
+    ) -> Result<Self, LeaderError> {
+        let start = localizer.world_from_robot();
+        Self::build(
+            params,
+            robot_from_lidar,
+            start,
+            PoseSource::Map(Box::new(localizer)),
+        )
+    }
+
+    fn build(
+        params: LeaderTrackerParams,
+        robot_from_lidar: Pose2,
+        world_from_robot: Pose2,
+        pose_source: PoseSource,
+    ) -> Result<Self, LeaderError> {
+        for (what, pose) in [
+            ("robot_from_lidar", robot_from_lidar),
+            ("initial", world_from_robot),
+        ] {
+            if !pose.is_finite() {
+                return Err(LocalizationError::NonFinitePose { what, pose }.into());
+            }
+        }
+        for (name, value) in [
+            ("lidar_sigma_m", params.lidar_sigma_m),
+            ("camera_sigma_m", params.camera_sigma_m),
+            ("max_camera_age_s", params.max_camera_age_s),
+            (
+                "max_odometry_extrapolation_s",
+                params.max_odometry_extrapolation_s,
+            ),
+        ] {
+            if !(value.is_finite() && value > 0.0) {
+                return Err(FusionError::InvalidParameter { name, value }.into());
+            }
+        }
+        Ok(Self {
+            params,
+            clusterer: LaserClusterer::new(params.cluster)?,
+            fusion: LeaderFusion::new(params.fusion)?,
+            filter: LeaderFilter::new(params.filter)?,
+            pose_source,
+            robot_from_lidar,
+            world_from_robot,
+            last_odometry: None,
+            odom_at_last_scan: None,
+            last_scan_stamp: None,
+            camera: None,
+            last_camera_stamp: None,
+            stale_camera_points: 0,
+        })
+    }
+
+    /// The parameters in use.
+    pub fn params(&self) -> &LeaderTrackerParams {
+        &self.params
+    }
+
+    /// The robot pose after the last scan.
+    pub fn world_from_robot(&self) -> Pose2 {
+        self.world_from_robot
+    }
+
+    /// The fusion FSM's state.
+    pub fn state(&self) -> FusionState {
+        self.fusion.state()
+    }
+
+    /// Time per state and other fusion counters.
+    pub fn fusion_stats(&self) -> &FusionStats {
+        self.fusion.stats()
+    }
+
+    /// The localiser's counters, when a map localiser is in use.
+    pub fn localization_stats(&self) -> Option<LocalizationStats> {
+        match &self.pose_source {
+            PoseSource::Map(l) => Some(l.stats()),
+            PoseSource::Odometry { .. } => None,
+        }
+    }
+
+    /// Camera points dropped for arriving too long before the next scan.
+    pub fn stale_camera_points(&self) -> u64 {
+        self.stale_camera_points
+    }
+
+    /// Elects the leader at a point of the last scan's frame directly (see
+    /// [`LeaderFusion::start_at`]).
+    pub fn start_at(&mut self, point_in_lidar: Point2) -> Result<(), LeaderError> {
+        let stamp = self.last_scan_stamp.unwrap_or(Timestamp::ZERO);
+        self.fusion.start_at(stamp, point_in_lidar)?;
+        self.filter.reset();
+        Ok(())
+    }
+
+    /// Stores a wheel odometry message (it must not be older than the last one).
+    pub fn on_odometry(&mut self, odometry: &Odometry) -> Result<(), LeaderError> {
+        odometry.validate()?;
+        if let Some(last) = self
+            .last_odometry
+            .as_ref()
+            .filter(|l| odometry.stamp < l.stamp)
+        {
+            return Err(LeaderError::TimeWentBackwards {
+                input: "odometry",
+                previous: last.stamp,
+                current: odometry.stamp,
+            });
+        }
+        if self.last_odometry.is_none() {
+            if let PoseSource::Odometry { world_from_odom } = &mut self.pose_source {
+                // Anchor dead reckoning so that the first odometry pose maps to the start.
+                *world_from_odom = self.world_from_robot * odometry.pose.inverse();
+            }
+        }
+        self.last_odometry = Some(odometry.clone());
+        Ok(())
+    }
+
+    /// Stores the camera's leader point (box centre + depth, already in ⟨L⟩, from
+    /// [`crate::camera`]) for the next scan.
+    pub fn on_camera_point(
+        &mut self,
+        stamp: Timestamp,
+        point_in_lidar: Point2,
+    ) -> Result<(), LeaderError> {
+        if !point_in_lidar.is_finite() {
+            return Err(LeaderError::NonFiniteCamera {
+                x: point_in_lidar.x,
+                y: point_in_lidar.y,
+            });
+        }
+        if let Some(previous) = self.last_camera_stamp.filter(|&p| stamp < p) {
+            return Err(LeaderError::TimeWentBackwards {
+                input: "camera",
+                previous,
+                current: stamp,
+            });
+        }
+        self.camera = Some((stamp, point_in_lidar));
+        self.last_camera_stamp = Some(stamp);
+        Ok(())
+    }
+
+    /// The world filter's leader position predicted to `stamp`, mapped into the LIDAR
+    /// frame at the latest robot pose: the prior for the vision gate. `None` before the
+    /// filter runs or when it is faulted.
+    pub fn prior_in_lidar(&self, stamp: Timestamp) -> Option<Point2> {
+        let p = self.prior_in_world(stamp)?.position;
+        Some((self.world_from_robot * self.robot_from_lidar).inverse() * p)
+    }
+
+    /// The world filter's estimate predicted to `stamp` (the latest estimate when
+    /// `stamp` is not after it); `None` before it runs or when faulted.
+    pub fn prior_in_world(&self, stamp: Timestamp) -> Option<LeaderEstimate> {
+        if self.filter.is_faulted() {
+            return None;
+        }
+        let last = self.filter.estimate()?;
+        if stamp <= last.stamp {
+            return Some(*last);
+        }
+        self.filter.peek(stamp).ok().flatten()
+    }
+
+    /// One scan through clustering, localisation, fusion and the world filter.
+    pub fn on_scan(&mut self, scan: &LaserScan) -> Result<LeaderUpdate, LeaderError> {
+        if let Some(previous) = self.last_scan_stamp.filter(|&p| scan.stamp < p) {
+            return Err(LeaderError::TimeWentBackwards {
+                input: "scan",
+                previous,
+                current: scan.stamp,
+            });
+        }
+        let clusters: ClusterOutput = self.clusterer.cluster(scan)?;
+        let candidates: Vec<Point2> = clusters
+            .person_candidates()
+            .map(|o| o.centroid_in_lidar)
+            .collect();
+        let odom_now = self.odometry_at(scan.stamp);
+
+        // Localise on a copy so that a refused step leaves the tracker unchanged.
+        let mut pose_source = self.pose_source.clone();
+        let (world_from_robot, localization) = match (&mut pose_source, odom_now) {
+            (PoseSource::Map(localizer), Some(odom)) => {
+                let update = localizer.update(odom, scan)?;
+                (update.world_from_robot, Some(update))
+            }
+            (PoseSource::Map(localizer), None) => {
+                let update = localizer.update(Pose2::IDENTITY, scan)?;
+                (update.world_from_robot, Some(update))
+            }
+            (PoseSource::Odometry { world_from_odom }, Some(odom)) => {
+                (*world_from_odom * odom, None)
+            }
+            (PoseSource::Odometry { .. }, None) => (self.world_from_robot, None),
+        };
+        let motion = match (self.odom_at_last_scan, odom_now) {
+            (Some(before), Some(now)) => {
+                self.robot_from_lidar.inverse() * before.between(now) * self.robot_from_lidar
+            }
+            _ => Pose2::IDENTITY,
+        };
+        let world_from_lidar = world_from_robot * self.robot_from_lidar;
+        let camera = match self.camera {
+            Some((t, p)) if scan.stamp.secs_since(t).abs() <= self.params.max_camera_age_s => {
+                Some(p)
+            }
+            Some(_) => None,
+            None => None,
+        };
+        let prior = if self.params.use_filter_prior && self.fusion.state().is_tracking() {
+            self.prior_in_world(scan.stamp)
+                .map(|e| world_from_lidar.inverse() * e.position)
+        } else {
+            None
+        };
+        let was_tracking = self.fusion.state().is_tracking();
+        let mut fusion = self.fusion.clone();
+        let out = fusion.step(&FusionInput {
+            stamp: scan.stamp,
+            clusters_in_lidar: &candidates,
+            camera_in_lidar: camera,
+            prev_lidar_from_lidar: motion,
+            prior_in_lidar: prior,
+        })?;
+
+        let mut filter = self.filter.clone();
+        if !was_tracking && out.state.is_tracking() {
+            // A new track (bootstrap or re-acquisition): the old world estimate is stale.
+            filter.reset();
+        }
+        let measurement_in_world = out.measurement_in_lidar.map(|m| world_from_lidar * m);
+        let filter_is_behind = filter.estimate().is_none_or(|e| e.stamp < scan.stamp);
+        let estimate = match measurement_in_world {
+            Some(m) if filter_is_behind => {
+                let sigma = if out.state == FusionState::CameraOnly {
+                    self.params.camera_sigma_m
+                } else {
+                    self.params.lidar_sigma_m
+                };
+                filter.update_with_covariance(
+                    scan.stamp,
+                    m,
+                    Matrix2::identity() * (sigma * sigma),
+                )?
+            }
+            None if filter_is_behind && filter.is_initialised() => filter.predict(scan.stamp)?,
+            _ => filter.estimate().copied(),
+        };
+
+        // Everything succeeded: commit.
+        if self.camera.is_some() && camera.is_none() {
+            self.stale_camera_points += 1;
+        }
+        self.camera = None;
+        self.pose_source = pose_source;
+        self.fusion = fusion;
+        self.filter = filter;
+        self.world_from_robot = world_from_robot;
+        self.odom_at_last_scan = odom_now;
+        self.last_scan_stamp = Some(scan.stamp);
+        Ok(LeaderUpdate {
+            stamp: scan.stamp,
+            fusion: out,
+            candidates_in_lidar: candidates,
+            world_from_robot,
+            localization,
+            measurement_in_world,
+            fault: self.filter.is_faulted(),
+            estimate,
+        })
+    }
+
+    /// The odometry pose (`odom_from_robot`) at `stamp`: the last message extrapolated by
+    /// its twist (eq. 1) over at most `max_odometry_extrapolation_s`.
+    fn odometry_at(&self, stamp: Timestamp) -> Option<Pose2> {
+        let odom = self.last_odometry.as_ref()?;
+        let dt = stamp.secs_since(odom.stamp);
+        if dt > 0.0 && dt <= self.params.max_odometry_extrapolation_s {
+            Some(unicycle_step(odom.pose, odom.twist, dt))
+        } else {
+            Some(odom.pose)
+        }
+    }
+}

@@ -1,0 +1,219 @@
+use super::*;
+use footsteps_core::Twist;
+
+fn t(secs: f64) -> Timestamp {
+    Timestamp::from_secs_f64(secs)
+}
+
+/// A 720-beam full-circle scan of a round room of radius 8 m with circular legs in it
+/// (centres in ⟨L⟩, radius 6 cm), cast analytically.
+fn scan_with_legs(stamp: Timestamp, legs_in_lidar: &[Point2]) -> LaserScan {
+    let n = 720;
+    let inc = std::f64::consts::TAU / n as f64;
+    let ranges = (0..n)
+        .map(|i| {
+            let dir = Point2::from_angle(-std::f64::consts::PI + i as f64 * inc);
+            let mut r = 8.0f64;
+            for &c in legs_in_lidar {
+                // Ray–circle intersection: |s·dir − c|² = ρ².
+                let b = dir.dot(c);
+                let disc = b * b - (c.norm_squared() - 0.06 * 0.06);
+                if disc >= 0.0 && b - disc.sqrt() > 0.0 {
+                    r = r.min(b - disc.sqrt());
+                }
+            }
+            r as f32
+        })
+        .collect();
+    LaserScan {
+        stamp,
+        angle_min: -std::f64::consts::PI,
+        angle_increment: inc,
+        range_min: 0.1,
+        range_max: 12.0,
+        ranges,
+    }
+}
+
+fn person(at: Point2) -> [Point2; 2] {
+    [at + Point2::new(0.0, 0.12), at - Point2::new(0.0, 0.12)]
+}
+
+fn tracker(start: Pose2) -> LeaderTracker {
+    LeaderTracker::new(
+        LeaderTrackerParams::default(),
+        Pose2::new(0.2, 0.0, 0.0),
+        start,
+    )
+    .unwrap()
+}
+
+/// Feeds `secs` of a standing leader at `leader_in_lidar` with camera points.
+fn bootstrap(tr: &mut LeaderTracker, leader_in_lidar: Point2, secs: f64) -> LeaderUpdate {
+    let mut last = None;
+    let mut k = 0;
+    while (k as f64) * 0.1 < secs {
+        let stamp = t(k as f64 * 0.1);
+        tr.on_odometry(&Odometry::new(stamp, Pose2::IDENTITY, Twist::ZERO))
+            .unwrap();
+        tr.on_camera_point(stamp, leader_in_lidar + Point2::new(0.15, 0.0))
+            .unwrap();
+        last = Some(
+            tr.on_scan(&scan_with_legs(stamp, &person(leader_in_lidar)))
+                .unwrap(),
+        );
+        k += 1;
+    }
+    last.unwrap()
+}
+
+#[test]
+fn a_standing_leader_is_elected_and_placed_in_the_world() {
+    let start = Pose2::new(10.0, -2.0, std::f64::consts::FRAC_PI_2);
+    let mut tr = tracker(start);
+    let leader_in_lidar = Point2::new(1.8, 0.0);
+    let update = bootstrap(&mut tr, leader_in_lidar, 1.5);
+    assert_eq!(update.fusion.state, FusionState::Fused);
+    // The robot faces +y in the world, the LIDAR is 0.2 m ahead of its centre.
+    let expected = Point2::new(10.0, -2.0 + 0.2 + 1.8);
+    // Leg centroids are means of returns on the legs' near surfaces, so the person sits
+    // up to a leg radius (6 cm) behind the measurement; sideways there is no bias.
+    let measured = update.measurement_in_world.unwrap();
+    assert!(
+        (measured.x - expected.x).abs() < 0.01 && (measured.y - expected.y).abs() < 0.07,
+        "{measured:?}"
+    );
+    let filtered = update.leader_in_world().unwrap();
+    assert!(filtered.distance(measured) < 0.03, "{filtered:?}");
+    let prior = tr.prior_in_lidar(t(1.6)).unwrap();
+    assert!(prior.distance(leader_in_lidar) < 0.08, "{prior:?}");
+    assert!(!update.fault);
+}
+
+#[test]
+fn the_robot_motion_from_odometry_keeps_the_world_estimate_fixed() {
+    let mut tr = tracker(Pose2::IDENTITY);
+    let leader_in_world = Point2::new(2.2, 0.0);
+    bootstrap(&mut tr, Point2::new(2.0, 0.0), 1.0);
+    // The robot drives 1 m towards the standing leader, turning a little; no camera.
+    let mut robot = Pose2::IDENTITY;
+    let mut stamp = 1.0;
+    for _ in 0..20 {
+        robot = unicycle_step(robot, Twist::new(0.5, 0.1), 0.1);
+        stamp += 0.1;
+        tr.on_odometry(&Odometry::new(t(stamp), robot, Twist::new(0.5, 0.1)))
+            .unwrap();
+        let leader_in_lidar = (robot * Pose2::new(0.2, 0.0, 0.0)).inverse() * leader_in_world;
+        let update = tr
+            .on_scan(&scan_with_legs(t(stamp), &person(leader_in_lidar)))
+            .unwrap();
+        assert_eq!(update.fusion.state, FusionState::LidarOnly);
+        let w = update.leader_in_world().unwrap();
+        assert!(w.distance(leader_in_world) < 0.05, "at {stamp}: {w:?}");
+    }
+}
+
+#[test]
+fn empty_nan_and_resized_scans_are_handled_without_error() {
+    let mut tr = tracker(Pose2::IDENTITY);
+    bootstrap(&mut tr, Point2::new(1.5, 0.0), 1.0);
+    let mut empty = scan_with_legs(t(1.1), &[]);
+    empty.ranges.clear();
+    let update = tr.on_scan(&empty).unwrap();
+    assert_eq!(update.fusion.state, FusionState::Coasting);
+    assert!(update.candidates_in_lidar.is_empty());
+    let mut nan = scan_with_legs(t(1.2), &[]);
+    nan.ranges.iter_mut().for_each(|r| *r = f32::NAN);
+    assert_eq!(
+        tr.on_scan(&nan).unwrap().fusion.state,
+        FusionState::Coasting
+    );
+    // Half the beams: the leader is found again in the coarser scan.
+    let mut coarse = scan_with_legs(t(1.3), &person(Point2::new(1.5, 0.0)));
+    coarse.ranges = coarse.ranges.iter().step_by(2).copied().collect();
+    coarse.angle_increment *= 2.0;
+    let update = tr.on_scan(&coarse).unwrap();
+    assert_eq!(update.fusion.state, FusionState::LidarOnly, "{update:?}");
+}
+
+#[test]
+fn messages_going_back_in_time_are_refused_and_change_nothing() {
+    let mut tr = tracker(Pose2::IDENTITY);
+    bootstrap(&mut tr, Point2::new(1.5, 0.0), 1.0);
+    let state = tr.state();
+    let err = tr
+        .on_scan(&scan_with_legs(t(0.5), &person(Point2::new(1.5, 0.0))))
+        .unwrap_err();
+    assert!(
+        matches!(err, LeaderError::TimeWentBackwards { input: "scan", .. }),
+        "{err}"
+    );
+    let err = tr
+        .on_odometry(&Odometry::new(t(0.2), Pose2::IDENTITY, Twist::ZERO))
+        .unwrap_err();
+    assert!(
+        matches!(
+            err,
+            LeaderError::TimeWentBackwards {
+                input: "odometry",
+                ..
+            }
+        ),
+        "{err}"
+    );
+    let err = tr
+        .on_camera_point(t(0.3), Point2::new(1.0, 0.0))
+        .unwrap_err();
+    assert!(
+        matches!(
+            err,
+            LeaderError::TimeWentBackwards {
+                input: "camera",
+                ..
+            }
+        ),
+        "{err}"
+    );
+    let err = tr
+        .on_odometry(&Odometry::new(
+            t(2.0),
+            Pose2::new(f64::NAN, 0.0, 0.0),
+            Twist::ZERO,
+        ))
+        .unwrap_err();
+    assert!(matches!(err, LeaderError::InvalidOdometry(_)), "{err}");
+    assert!(matches!(
+        tr.on_camera_point(t(2.0), Point2::new(f64::NAN, 1.0)),
+        Err(LeaderError::NonFiniteCamera { .. })
+    ));
+    let mut broken = scan_with_legs(t(2.0), &[]);
+    broken.range_max = f64::NAN;
+    assert!(matches!(tr.on_scan(&broken), Err(LeaderError::Cluster(_))));
+    assert_eq!(tr.state(), state);
+}
+
+#[test]
+fn stale_camera_points_are_not_fused() {
+    let mut tr = tracker(Pose2::IDENTITY);
+    tr.on_camera_point(t(0.0), Point2::new(1.5, 0.0)).unwrap();
+    let update = tr
+        .on_scan(&scan_with_legs(t(1.0), &person(Point2::new(1.5, 0.0))))
+        .unwrap();
+    assert_eq!(update.fusion.state, FusionState::Bootstrap);
+    assert_eq!(tr.stale_camera_points(), 1);
+}
+
+#[test]
+fn a_long_loss_raises_the_world_filters_fault() {
+    let mut tr = tracker(Pose2::IDENTITY);
+    bootstrap(&mut tr, Point2::new(1.5, 0.0), 1.0);
+    let mut last = None;
+    for k in 0..200 {
+        let stamp = t(1.0 + 0.1 * k as f64);
+        last = Some(tr.on_scan(&scan_with_legs(stamp, &[])).unwrap());
+    }
+    let last = last.unwrap();
+    assert_eq!(last.fusion.state, FusionState::Lost);
+    assert!(last.fault, "{:?}", last.estimate);
+    assert!(tr.prior_in_lidar(t(30.0)).is_none());
+}
