@@ -17,8 +17,11 @@
 
 mod clothoid;
 mod error;
+mod file;
 mod fresnel;
 mod loess;
+mod recorder;
+mod resample;
 
 pub use clothoid::g1::{G1Derivatives, G1Fit, fit_g1, fit_g1_with_derivatives};
 pub use clothoid::path::{ClothoidPath, PathSample};
@@ -29,8 +32,11 @@ pub use clothoid::spline::{
     guess_angles,
 };
 pub use error::PathError;
+pub use file::{PATH_FILE_FORMAT, PATH_FILE_VERSION, PathFile, PathMetadata};
 pub use fresnel::{fresnel_cs, generalized_fresnel, generalized_fresnel_0};
 pub use loess::{
     IncrementalLoess, IncrementalLoessParams, LoessParams, SmoothedPoint, lowess, lowess_xy,
     neighbour_count,
 };
+pub use recorder::{Recorder, RecorderParams, TimedPoint};
+pub use resample::{Resampler, ResamplerParams, resample_polyline};
