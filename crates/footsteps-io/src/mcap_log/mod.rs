@@ -1,0 +1,20 @@
+//! MCAP recordings with ROS 2 schemas: a typed writer, the [`Recorder`] that the CLI's
+//! `--record FILE.mcap` drives, and a reader back into typed messages.
+//!
+//! Files use the `ros2` profile: each channel has a `ros2msg` schema (the concatenated
+//! `.msg` definition of [`crate::ros2`]) and `cdr` messages, in uncompressed chunks, so
+//! Foxglove, the `mcap` CLI and the Python `mcap-ros2-support` reader open them as is.
+//! Reading compressed files needs a C compressor this crate does not link: the error
+//! says how to decompress them with the `mcap` CLI.
+
+mod error;
+mod reader;
+mod recorder;
+mod writer;
+
+pub use error::McapLogError;
+pub use reader::{
+    ChannelInfo, McapMessages, McapReader, McapRecord, RawMcapMessage, Ros2Message, is_known_type,
+};
+pub use recorder::{Recorder, RecorderConfig, RecorderFrames, RecorderTopics, RecordingSummary};
+pub use writer::McapWriter;
