@@ -27,6 +27,7 @@
 // Tests may unwrap: a panic there is a test failure with its message.
 #![cfg_attr(test, allow(clippy::unwrap_used))]
 
+mod clothoid;
 mod corridor;
 mod error;
 mod events;

@@ -554,6 +554,10 @@ impl Supervisor {
         if scan_stale {
             stop_s = stop_s.min(s);
         }
+        if self.state == MotionState::Blocked && self.obstacle.is_some() {
+            // Stay at rest until the obstacle has cleared: no creeping on its noisy edge.
+            stop_s = stop_s.min(s);
+        }
         let holding = matches!(self.state, MotionState::Holding | MotionState::Arrived);
         if holding && self.obstacle.is_none() && !scan_stale && end_stop - s <= p.resume_gap_m {
             // Stay put until the stop point has moved on by more than the resume gap.

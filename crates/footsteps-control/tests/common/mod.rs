@@ -3,6 +3,8 @@
 
 #![allow(dead_code)]
 
+pub mod sim;
+
 use footsteps_control::{ControlInput, DriveMode, Event, FrenetPath, Supervisor, SupervisorParams};
 use footsteps_core::{Point2, Pose2, Timestamp, Twist, unicycle_step_exact};
 
