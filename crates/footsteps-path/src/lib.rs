@@ -20,6 +20,7 @@ mod error;
 mod file;
 mod fresnel;
 mod loess;
+mod reconstructor;
 mod recorder;
 mod resample;
 
@@ -38,5 +39,6 @@ pub use loess::{
     IncrementalLoess, IncrementalLoessParams, LoessParams, SmoothedPoint, lowess, lowess_xy,
     neighbour_count,
 };
+pub use reconstructor::{PathReconstructor, ReconstructorParams, ReconstructorUpdate};
 pub use recorder::{Recorder, RecorderParams, TimedPoint};
 pub use resample::{Resampler, ResamplerParams, resample_polyline};
