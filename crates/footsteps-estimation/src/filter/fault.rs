@@ -37,7 +37,12 @@ pub fn max_position_sigma(covariance: &Matrix2<f64>) -> f64 {
     );
     let half_diff = 0.5 * (a - c);
     let lambda = 0.5 * (a + c) + (half_diff * half_diff + b * b).sqrt();
-    lambda.max(0.0).sqrt()
+    // `f64::max` would turn NaN into 0 (no fault); keep it NaN.
+    if lambda.is_nan() {
+        f64::NAN
+    } else {
+        lambda.max(0.0).sqrt()
+    }
 }
 
 /// Raises a latched fault once the position uncertainty has exceeded its bound

@@ -255,6 +255,15 @@ impl LeaderFilter {
         self.last.as_ref()
     }
 
+    /// The two models' own Gaussians and probabilities [μ_cv, μ_unicycle] after the last
+    /// step, if initialised (a model the method does not run keeps its initial state).
+    pub fn model_states(&self) -> Option<(&CvKalman, &UnicycleEkf, [f64; 2])> {
+        match &self.phase {
+            Phase::Tracking(m) => Some((&m.cv, &m.uni, m.mu)),
+            _ => None,
+        }
+    }
+
     /// Whether the fault is raised.
     pub fn is_faulted(&self) -> bool {
         self.fault.is_faulted()

@@ -40,7 +40,7 @@ impl Default for UnicycleParams {
 /// A Gaussian over [x, y, θ, v, ω] (m, m, rad, m/s, rad/s) with the unicycle model.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct UnicycleEkf {
-    /// Mean [x, y, θ, v, ω]; θ is kept wrapped to (−π, π].
+    /// Mean [x, y, θ, v, ω]; θ is kept wrapped to (−π, π] and v ≥ 0 after every step.
     pub state: Vector5,
     /// Covariance of `state`.
     pub covariance: Matrix5,
@@ -113,6 +113,23 @@ impl UnicycleEkf {
         g * e * g.transpose()
     }
 
+    /// Moves a state with v < 0 to its mirror (θ + π, −v), which describes the same
+    /// motion: the EKF may converge to either, and the leader's heading must be the
+    /// direction in which it walks. The covariance follows with the sign of the v row and
+    /// column flipped.
+    fn canonicalise(&mut self) {
+        if self.state[3] < 0.0 {
+            self.state[3] = -self.state[3];
+            self.state[2] = wrap_angle(self.state[2] + std::f64::consts::PI);
+            for k in 0..5 {
+                if k != 3 {
+                    self.covariance[(3, k)] = -self.covariance[(3, k)];
+                    self.covariance[(k, 3)] = -self.covariance[(k, 3)];
+                }
+            }
+        }
+    }
+
     /// Propagates the Gaussian by `dt` seconds (dt > 0).
     pub fn predict(&mut self, dt: f64) -> Result<(), FilterError> {
         check_dt(dt)?;
@@ -120,6 +137,7 @@ impl UnicycleEkf {
         let q = Self::process_noise(&self.state, dt, &self.params);
         self.state = next;
         self.covariance = symmetrise(&(f * self.covariance * f.transpose() + q));
+        self.canonicalise();
         Ok(())
     }
 
@@ -131,6 +149,7 @@ impl UnicycleEkf {
         self.state = u.state;
         self.state[2] = wrap_angle(self.state[2]);
         self.covariance = u.covariance;
+        self.canonicalise();
         Ok(u.log_likelihood)
     }
 }
