@@ -123,7 +123,9 @@ fn ser<T: Serialize>(what: &'static str, value: &T) -> Result<Value, RunLogError
 
 fn range_value(r: f32) -> Value {
     if r.is_finite() {
-        json!(r)
+        // The shortest decimal that reads back as the same f32 (not the f64 widening,
+        // which would print nine more digits of noise).
+        json!(format!("{r}").parse::<f64>().unwrap_or(r as f64))
     } else if r.is_nan() {
         Value::Null
     } else if r > 0.0 {

@@ -36,3 +36,41 @@ fn the_hallway_demo_loads_and_runs_with_all_sensors() {
     assert_eq!((scans, odom, people), (60, 150, 45));
     assert!(leader_seen >= 35, "{leader_seen}");
 }
+
+#[test]
+fn every_shipped_scenario_loads_and_runs_its_first_seconds() {
+    let mut names = Vec::new();
+    for entry in std::fs::read_dir(repo("scenarios")).unwrap() {
+        let path = entry.unwrap().path();
+        if path.extension().is_some_and(|e| e == "toml") {
+            let scenario = Scenario::load(&path).unwrap_or_else(|e| panic!("{e}"));
+            let mut sim = Simulator::new(&scenario, 1).unwrap();
+            for _ in 0..100 {
+                let out = sim.step(Twist::ZERO);
+                assert!(
+                    out.events
+                        .iter()
+                        .all(|e| !matches!(e, footsteps_sim::SimEvent::Collision { .. })),
+                    "{}",
+                    scenario.name
+                );
+            }
+            names.push(scenario.name);
+        }
+    }
+    names.sort();
+    assert_eq!(
+        names,
+        [
+            "a_occlusion",
+            "b_crossing",
+            "c_right_turn",
+            "d_obstacle",
+            "e_long_stop",
+            "f_too_fast",
+            "g_teach_repeat",
+            "hallway",
+            "lab"
+        ]
+    );
+}
