@@ -17,7 +17,7 @@
 //! | `Fused` | a cluster in the gate agrees with the camera point | `LidarOnly` / `CameraOnly` / `Coasting` | the camera point is missing or disagrees / no cluster in the gate / neither |
 //! | `LidarOnly` | a cluster in the gate, no agreeing camera point (leader outside the camera cone, no box, or a box on someone else) | `Fused` / `CameraOnly` / `Coasting` | as above |
 //! | `CameraOnly` | no cluster in the gate, the camera point is within max(`camera_gate_m`, gate) of the prediction | `Fused` / `LidarOnly` / `Coasting` | as above |
-//! | `Coasting` | neither sensor: the prediction is carried on, the gate grows by `gate_growth_m_per_s` | any tracking state / `Lost` | a measurement in the gate / `lost_timeout_s` since the last accepted measurement |
+//! | `Coasting` | neither sensor: the prediction is carried on, the gate grows by `gate_growth_m_per_s` (by `max_speed_m_s` while the track has fewer than two measurements, so no velocity yet) | any tracking state / `Lost` | a measurement in the gate / `lost_timeout_s` since the last accepted measurement |
 //! | `Lost` | the track is dropped | `Fused` | re-acquisition: the same agreement test as Bootstrap |
 //!
 //! The camera point is the leader's box centre with depth, projected to ⟨L⟩ (see
@@ -213,6 +213,9 @@ struct Track {
     position: Point2,
     velocity: Point2,
     last_match: Timestamp,
+    /// Measurements accepted since the track started; the velocity is unknown until the
+    /// second one.
+    matches: u32,
 }
 
 /// A candidate being confirmed in Bootstrap or after Lost.
@@ -294,6 +297,7 @@ impl LeaderFusion {
             position: point_in_lidar,
             velocity: Point2::ORIGIN,
             last_match: stamp,
+            matches: 1,
         });
         self.candidate = None;
         self.set_state(FusionState::LidarOnly);
@@ -395,6 +399,7 @@ impl LeaderFusion {
                 position: cluster,
                 velocity: Point2::ORIGIN,
                 last_match: input.stamp,
+                matches: 1,
             });
             self.candidate = None;
             self.set_state(FusionState::Fused);
@@ -430,7 +435,14 @@ impl LeaderFusion {
             _ => own_prediction,
         };
         let unseen_s = input.stamp.secs_since(track.last_match).max(0.0);
-        let gate = (p.gate_base_m + p.gate_growth_m_per_s * unseen_s).min(p.gate_max_m);
+        // Until a second measurement gives the velocity, the leader may be walking at any
+        // plausible speed: the gate grows at that speed instead.
+        let growth = if track.matches < 2 {
+            p.max_speed_m_s.max(p.gate_growth_m_per_s)
+        } else {
+            p.gate_growth_m_per_s
+        };
+        let gate = (p.gate_base_m + growth * unseen_s).min(p.gate_max_m);
         out.predicted_in_lidar = Some(prediction);
         out.gate_radius_m = gate;
 
@@ -478,13 +490,14 @@ impl LeaderFusion {
                     position,
                     velocity: v,
                     last_match: input.stamp,
+                    matches: track.matches.saturating_add(1),
                 })
             }
             None if unseen_s > p.lost_timeout_s => None,
             None => Some(Track {
                 position: prediction,
                 velocity,
-                last_match: track.last_match,
+                ..track
             }),
         };
         match updated {
