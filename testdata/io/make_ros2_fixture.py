@@ -195,5 +195,16 @@ def main(path):
         w.finish()
 
 
+def compressed(path):
+    """A zstd-compressed file, which footsteps-io must refuse with a clear message."""
+    with open(path, "wb") as f:
+        w = Writer(f, compression=CompressionType.ZSTD)
+        name, text = schema("std_msgs/String")
+        w.write_message("/chatter", w.register_msgdef(name, text), {"data": "hello"}, log_time=1, publish_time=1)
+        w.finish()
+
+
 if __name__ == "__main__":
-    main(sys.argv[1] if len(sys.argv) > 1 else "ros2_python.mcap")
+    out = sys.argv[1] if len(sys.argv) > 1 else "ros2_python.mcap"
+    main(out)
+    compressed(out.replace(".mcap", "_zstd.mcap"))

@@ -48,7 +48,8 @@ pub struct RawMcapMessage {
 
 /// A decoded message of one of the types this crate defines.
 #[derive(Debug, Clone, PartialEq)]
-#[allow(missing_docs)] // Each variant is named after, and holds, its message type.
+#[allow(missing_docs)]
+// Each variant is named after, and holds, its message type.
 // Records are handled one at a time, so the size of the largest variant (Odometry's two
 // covariance matrices) costs nothing, while boxing it would allocate per message.
 #[allow(clippy::large_enum_variant)]

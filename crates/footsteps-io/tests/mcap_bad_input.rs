@@ -1,0 +1,202 @@
+//! Bad MCAP input gives typed errors naming the file and topic, never a panic.
+#![allow(clippy::unwrap_used)]
+
+use footsteps_core::{Pose2, Timestamp};
+use footsteps_io::mcap_log::{McapLogError, McapReader, McapWriter};
+use footsteps_io::ros2::msgs::geometry_msgs::PoseStamped;
+use footsteps_io::ros2::msgs::nav_msgs::Odometry;
+use footsteps_io::ros2::msgs::sensor_msgs::LaserScan;
+use footsteps_io::ros2::msgs::std_msgs::StringMsg;
+use std::collections::BTreeMap;
+use std::path::PathBuf;
+
+fn testdata(name: &str) -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("../../testdata/io")
+        .join(name)
+}
+
+fn temp(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("footsteps-io-mcapbad-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    dir.join(name)
+}
+
+#[test]
+fn missing_and_non_mcap_files_are_named() {
+    let err = McapReader::open("/nonexistent/run.mcap").unwrap_err();
+    assert!(
+        matches!(err, McapLogError::Io { .. }) && err.to_string().contains("/nonexistent/run.mcap"),
+        "{err}"
+    );
+    let path = temp("text.mcap");
+    std::fs::write(&path, "not an mcap file at all, just text").unwrap();
+    let err = McapReader::open(&path).unwrap_err();
+    assert!(
+        matches!(err, McapLogError::Format { .. }) && err.to_string().contains("text.mcap"),
+        "{err}"
+    );
+}
+
+#[test]
+fn truncated_files_are_errors_at_every_length() {
+    let bytes = std::fs::read(testdata("ros2_python.mcap")).unwrap();
+    let path = PathBuf::from("cut.mcap");
+    for cut in (0..bytes.len() - 1).step_by(97) {
+        let err = McapReader::from_bytes(path.clone(), &bytes[..cut]).unwrap_err();
+        assert!(
+            matches!(err, McapLogError::Format { .. }),
+            "cut {cut}: {err}"
+        );
+        assert!(
+            err.to_string().starts_with("cut.mcap: invalid MCAP"),
+            "cut {cut}: {err}"
+        );
+    }
+}
+
+#[test]
+fn corrupt_bytes_never_panic() {
+    let bytes = std::fs::read(testdata("ros2_python.mcap")).unwrap();
+    let mut failures = 0;
+    for k in 0..200 {
+        let at = 8 + k * (bytes.len() - 24) / 200;
+        let mut b = bytes.clone();
+        b[at..at + 8].fill(0xa5);
+        let Ok(r) = McapReader::from_bytes(PathBuf::from("corrupt.mcap"), &b) else {
+            failures += 1;
+            continue;
+        };
+        // Whatever survived the container must decode or fail cleanly.
+        if let Ok(messages) = r.messages(&[]) {
+            failures += messages.filter(|m| m.is_err()).count().min(1);
+        }
+    }
+    assert!(failures > 20, "only {failures} of 200 corruptions detected");
+}
+
+#[test]
+fn compressed_files_say_how_to_convert_them() {
+    let err = McapReader::open(testdata("ros2_python_zstd.mcap")).unwrap_err();
+    let text = err.to_string();
+    assert!(matches!(err, McapLogError::Compressed { .. }), "{text}");
+    assert!(
+        text.contains("zstd") && text.contains("mcap decompress"),
+        "{text}"
+    );
+}
+
+#[test]
+fn unknown_topics_and_wrong_types_are_refused() {
+    let r = McapReader::open(testdata("ros2_python.mcap")).unwrap();
+    let err = r.read::<LaserScan>("/base_scan").unwrap_err();
+    let text = err.to_string();
+    assert!(
+        matches!(err, McapLogError::UnknownTopic { .. })
+            && text.contains("/scan")
+            && text.contains("/odom"),
+        "{text}"
+    );
+    let err = r.read::<Odometry>("/scan").unwrap_err();
+    match err {
+        McapLogError::WrongType {
+            topic,
+            expected,
+            found,
+            ..
+        } => {
+            assert_eq!(
+                (topic.as_str(), expected.as_str(), found.as_str()),
+                (
+                    "/scan",
+                    "nav_msgs/msg/Odometry",
+                    "sensor_msgs/msg/LaserScan"
+                )
+            );
+        }
+        other => panic!("expected WrongType, got {other}"),
+    }
+    assert!(matches!(
+        r.messages(&["/nope"]),
+        Err(McapLogError::UnknownTopic { .. })
+    ));
+}
+
+#[test]
+fn non_cdr_channels_and_undecodable_payloads_are_named() {
+    // A JSON channel and a LaserScan channel whose payload is a String, written raw.
+    let path = temp("mixed.mcap");
+    {
+        let file = std::io::BufWriter::new(std::fs::File::create(&path).unwrap());
+        let mut w = mcap::WriteOptions::new()
+            .compression(None)
+            .create(file)
+            .unwrap();
+        let json = w.add_channel(0, "/json", "json", &BTreeMap::new()).unwrap();
+        let schema = w
+            .add_schema("sensor_msgs/msg/LaserScan", "ros2msg", b"")
+            .unwrap();
+        let scan = w
+            .add_channel(schema, "/scan", "cdr", &BTreeMap::new())
+            .unwrap();
+        let header = |channel_id, t| mcap::records::MessageHeader {
+            channel_id,
+            sequence: 0,
+            log_time: t,
+            publish_time: t,
+        };
+        w.write_to_known_channel(&header(json, 5), b"{\"a\": 1}")
+            .unwrap();
+        let wrong = footsteps_io::ros2::encode(&StringMsg {
+            data: "not a scan".into(),
+        })
+        .unwrap();
+        w.write_to_known_channel(&header(scan, 7), &wrong).unwrap();
+        w.finish().unwrap();
+    }
+    let r = McapReader::open(&path).unwrap();
+    let err = r.read::<StringMsg>("/json").unwrap_err();
+    assert!(
+        matches!(err, McapLogError::Encoding { .. }) && err.to_string().contains("json"),
+        "{err}"
+    );
+    let err = r.read::<LaserScan>("/scan").unwrap_err();
+    let text = err.to_string();
+    assert!(
+        matches!(err, McapLogError::Decode { log_time_ns: 7, .. }),
+        "{text}"
+    );
+    assert!(
+        text.contains("mixed.mcap") && text.contains("/scan") && text.contains("LaserScan"),
+        "{text}"
+    );
+    // Reading everything skips the JSON channel and reports the bad scan.
+    let results: Vec<_> = r.messages(&[]).unwrap().collect();
+    assert_eq!(results.len(), 1);
+    assert!(results[0].is_err());
+}
+
+#[test]
+fn a_topic_cannot_change_type_while_writing() {
+    let path = temp("retyped.mcap");
+    let mut w = McapWriter::create(&path).unwrap();
+    w.write(
+        "/pose",
+        Timestamp::ZERO,
+        &PoseStamped::from_pose2(Timestamp::ZERO, "world", Pose2::IDENTITY),
+    )
+    .unwrap();
+    let err = w
+        .write("/pose", Timestamp::ZERO, &StringMsg::default())
+        .unwrap_err();
+    assert!(matches!(err, McapLogError::WrongType { .. }), "{err}");
+    w.finish().unwrap();
+    assert_eq!(
+        McapReader::open(&path)
+            .unwrap()
+            .read::<PoseStamped>("/pose")
+            .unwrap()
+            .len(),
+        1
+    );
+}
