@@ -1,0 +1,410 @@
+//! The leader identification state machine (see the module docs of [`crate::identify`]).
+
+use footsteps_core::{BoxPx, PersonObservations, RgbImage, Timestamp};
+
+use super::gate::{drift_radius_px, inside_gate};
+use super::{
+    BoxSource, Candidate, IdentifierParams, IdentifyError, LeaderBox, LeaderEstimate, LeaderPrior,
+    Phase, Verdict,
+};
+use crate::detect::PersonDetector;
+use crate::embed::{AppearanceEmbedder, Embedding, crop_box};
+use crate::reid::KnnRecogniser;
+use crate::track::ImageTracker;
+
+/// A box of a detection step with its embedding (when a crop was available).
+struct Input {
+    bbox: BoxPx,
+    embedding: Option<Embedding>,
+}
+
+/// Finds and follows the leader (see [`crate::identify`]).
+pub struct LeaderIdentifier {
+    params: IdentifierParams,
+    knn: KnnRecogniser,
+    embedder: Box<dyn AppearanceEmbedder>,
+    detector: Option<Box<dyn PersonDetector>>,
+    tracker: Option<Box<dyn ImageTracker>>,
+    phase: Phase,
+    start: Option<Timestamp>,
+    previous: Option<Timestamp>,
+    /// The last valid leader box (detection or tracker), the drift gate's centre.
+    last_box: Option<BoxPx>,
+    /// Time of the last correct detection, the drift gate's `t` origin.
+    last_confirmed: Option<Timestamp>,
+    /// Tracker frames since the last detection step.
+    tracker_frames: usize,
+    tracking: bool,
+    /// Boxes rejected at the previous detection step.
+    rejected: Vec<BoxPx>,
+}
+
+impl std::fmt::Debug for LeaderIdentifier {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("LeaderIdentifier")
+            .field("params", &self.params)
+            .field("phase", &self.phase)
+            .field("last_box", &self.last_box)
+            .field("tracking", &self.tracking)
+            .finish_non_exhaustive()
+    }
+}
+
+impl LeaderIdentifier {
+    /// A machine in the bootstrap phase, learning into `knn` with `embedder`.
+    pub fn new(
+        params: IdentifierParams,
+        knn: KnnRecogniser,
+        embedder: Box<dyn AppearanceEmbedder>,
+    ) -> Result<Self, IdentifyError> {
+        let bad = |name, value: f64| Err(IdentifyError::InvalidParam { name, value });
+        if !(params.bootstrap_s.is_finite() && params.bootstrap_s >= 0.0) {
+            return bad("bootstrap_s", params.bootstrap_s);
+        }
+        if params.detect_every == 0 {
+            return bad("detect_every", 0.0);
+        }
+        if !(params.drift_s.is_finite() && params.drift_s >= 0.0) {
+            return bad("drift_s", params.drift_s);
+        }
+        if !(params.min_gate_widths.is_finite() && params.min_gate_widths >= 0.0) {
+            return bad("min_gate_widths", params.min_gate_widths);
+        }
+        Ok(Self {
+            params,
+            knn,
+            embedder,
+            detector: None,
+            tracker: None,
+            phase: Phase::Bootstrap,
+            start: None,
+            previous: None,
+            last_box: None,
+            last_confirmed: None,
+            tracker_frames: 0,
+            tracking: false,
+            rejected: Vec::new(),
+        })
+    }
+
+    /// Adds the detector that [`Self::step_frame`] runs.
+    pub fn with_detector(mut self, detector: Box<dyn PersonDetector>) -> Self {
+        self.detector = Some(detector);
+        self
+    }
+
+    /// Adds the image tracker run between detection steps in [`Self::step_frame`].
+    pub fn with_tracker(mut self, tracker: Box<dyn ImageTracker>) -> Self {
+        self.tracker = Some(tracker);
+        self
+    }
+
+    /// The current phase.
+    pub fn phase(&self) -> Phase {
+        self.phase
+    }
+
+    /// The recogniser, with what it has learnt so far.
+    pub fn recogniser(&self) -> &KnnRecogniser {
+        &self.knn
+    }
+
+    /// The last valid leader box, if any.
+    pub fn last_leader_box(&self) -> Option<BoxPx> {
+        self.last_box
+    }
+
+    fn advance_clock(&mut self, stamp: Timestamp) -> Result<(), IdentifyError> {
+        if let Some(previous) = self.previous
+            && stamp < previous
+        {
+            return Err(IdentifyError::TimeWentBackwards { stamp, previous });
+        }
+        self.previous = Some(stamp);
+        self.start.get_or_insert(stamp);
+        Ok(())
+    }
+
+    /// Processes one camera frame: detection, or the tracker between detections.
+    pub fn step_frame(
+        &mut self,
+        stamp: Timestamp,
+        frame: &RgbImage,
+        prior: Option<LeaderPrior>,
+    ) -> Result<LeaderEstimate, IdentifyError> {
+        if self.detector.is_none() {
+            return Err(IdentifyError::NoDetector);
+        }
+        self.advance_clock(stamp)?;
+        if self.phase == Phase::Following
+            && self.tracking
+            && self.tracker_frames + 1 < self.params.detect_every
+        {
+            if let Some(tracker) = self.tracker.as_mut() {
+                match tracker.update(frame) {
+                    Ok(outcome) if !outcome.lost && outcome.bbox.is_valid() => {
+                        self.tracker_frames += 1;
+                        self.last_box = Some(outcome.bbox);
+                        let leader = LeaderBox {
+                            bbox: outcome.bbox,
+                            source: BoxSource::Tracker,
+                            confidence: outcome.confidence,
+                        };
+                        return Ok(LeaderEstimate {
+                            stamp,
+                            phase: self.phase,
+                            leader: Some(leader),
+                            candidates: vec![],
+                        });
+                    }
+                    // A lost target or a tracker error: detect on this very frame instead.
+                    _ => self.tracking = false,
+                }
+            }
+        }
+        let detections = match self.detector.as_mut() {
+            Some(d) => d.detect(frame)?,
+            None => return Err(IdentifyError::NoDetector),
+        };
+        let mut crops = Vec::with_capacity(detections.len());
+        for d in &detections {
+            crops.push(crop_box(frame, d.bbox)?);
+        }
+        let refs: Vec<&RgbImage> = crops.iter().collect();
+        let embeddings = self.embedder.embed(&refs)?;
+        let inputs = detections
+            .iter()
+            .zip(embeddings)
+            .map(|(d, e)| Input {
+                bbox: d.bbox,
+                embedding: Some(e),
+            })
+            .collect();
+        let estimate = self.detection_step(stamp, inputs, prior)?;
+        self.tracker_frames = 0;
+        self.tracking = false;
+        if let (Some(leader), Some(tracker)) = (estimate.leader, self.tracker.as_mut()) {
+            // A box the tracker refuses (e.g. too small) only means no tracking until the
+            // next detection step, which is then the next frame.
+            self.tracking = tracker.init(frame, leader.bbox).is_ok();
+        }
+        Ok(estimate)
+    }
+
+    /// Processes the simulator's observations: always a detection step, no tracker.
+    /// Observations without a crop are judged by the gate (and prior) alone.
+    pub fn step_observations(
+        &mut self,
+        observations: &PersonObservations,
+        prior: Option<LeaderPrior>,
+    ) -> Result<LeaderEstimate, IdentifyError> {
+        self.advance_clock(observations.stamp)?;
+        let valid: Vec<_> = observations
+            .observations
+            .iter()
+            .filter(|o| o.bbox.is_valid())
+            .collect();
+        let with_crop: Vec<&RgbImage> = valid.iter().filter_map(|o| o.crop.as_deref()).collect();
+        let mut embeddings = self.embedder.embed(&with_crop)?.into_iter();
+        let inputs = valid
+            .iter()
+            .map(|o| Input {
+                bbox: o.bbox,
+                embedding: if o.crop.is_some() {
+                    embeddings.next()
+                } else {
+                    None
+                },
+            })
+            .collect();
+        self.detection_step(observations.stamp, inputs, prior)
+    }
+
+    fn detection_step(
+        &mut self,
+        stamp: Timestamp,
+        inputs: Vec<Input>,
+        prior: Option<LeaderPrior>,
+    ) -> Result<LeaderEstimate, IdentifyError> {
+        match self.phase {
+            Phase::Bootstrap => self.bootstrap_step(stamp, inputs),
+            Phase::Following => self.following_step(stamp, inputs, prior),
+        }
+    }
+
+    fn bootstrap_step(
+        &mut self,
+        stamp: Timestamp,
+        inputs: Vec<Input>,
+    ) -> Result<LeaderEstimate, IdentifyError> {
+        let largest = inputs
+            .iter()
+            .enumerate()
+            .max_by(|a, b| {
+                a.1.bbox
+                    .area()
+                    .total_cmp(&b.1.bbox.area())
+                    .then(b.0.cmp(&a.0))
+            })
+            .map(|(i, _)| i);
+        let mut candidates = Vec::with_capacity(inputs.len());
+        let mut leader = None;
+        for (i, input) in inputs.iter().enumerate() {
+            let is_leader = Some(i) == largest;
+            if let Some(e) = &input.embedding {
+                if is_leader {
+                    self.knn.add_positive(e, true)?;
+                } else {
+                    self.knn.add_negative(e)?;
+                }
+            }
+            if is_leader {
+                leader = Some(LeaderBox {
+                    bbox: input.bbox,
+                    source: BoxSource::Bootstrap,
+                    confidence: 1.0,
+                });
+                self.last_box = Some(input.bbox);
+                self.last_confirmed = Some(stamp);
+            }
+            let verdict = if is_leader {
+                Verdict::Leader
+            } else {
+                Verdict::BootstrapOther
+            };
+            candidates.push(Candidate {
+                bbox: input.bbox,
+                verdict,
+                leader_probability: None,
+            });
+        }
+        let phase = self.phase;
+        let elapsed = self.start.map(|s| stamp.secs_since(s)).unwrap_or(0.0);
+        if elapsed >= self.params.bootstrap_s
+            && self.knn.num_positives() >= self.params.min_bootstrap_samples
+        {
+            self.phase = Phase::Following;
+        }
+        Ok(LeaderEstimate {
+            stamp,
+            phase,
+            leader,
+            candidates,
+        })
+    }
+
+    fn following_step(
+        &mut self,
+        stamp: Timestamp,
+        inputs: Vec<Input>,
+        prior: Option<LeaderPrior>,
+    ) -> Result<LeaderEstimate, IdentifyError> {
+        let t_ms = self
+            .last_confirmed
+            .map(|t| stamp.secs_since(t) * 1e3)
+            .unwrap_or(f64::INFINITY);
+        let width = self.last_box.map(|b| b.w).unwrap_or(0.0);
+        let eq2 = drift_radius_px(
+            t_ms,
+            self.params.drift_s,
+            width,
+            self.params.min_gate_widths * width,
+        );
+        let (centre, radius) = match (prior, self.last_box) {
+            (Some(p), _) => (Some(p.centre_px), p.radius_px.unwrap_or(eq2)),
+            (None, Some(b)) => (Some(b.centre()), eq2),
+            (None, None) => (None, f64::INFINITY),
+        };
+        let mut candidates = Vec::with_capacity(inputs.len());
+        let mut rejected_now = Vec::new();
+        let mut accepted: Vec<(usize, f64)> = Vec::new();
+        for input in &inputs {
+            let gated_in = centre.is_none_or(|c| inside_gate(&input.bbox, c, radius));
+            let (verdict, probability) = if !gated_in {
+                (Verdict::OutsideGate, None)
+            } else if self.was_rejected(&input.bbox) {
+                rejected_now.push(input.bbox);
+                (Verdict::PreviouslyRejected, None)
+            } else if let Some(e) = &input.embedding {
+                let decision = self.knn.classify(e)?;
+                if decision.leader {
+                    accepted.push((candidates.len(), decision.leader_probability));
+                    (Verdict::RunnerUp, Some(decision.leader_probability))
+                } else {
+                    self.knn.add_negative(e)?;
+                    rejected_now.push(input.bbox);
+                    (Verdict::Stranger, Some(decision.leader_probability))
+                }
+            } else {
+                // No crop: the gate alone vouches for it, at even odds.
+                accepted.push((candidates.len(), 0.5));
+                (Verdict::RunnerUp, None)
+            };
+            candidates.push(Candidate {
+                bbox: input.bbox,
+                verdict,
+                leader_probability: probability,
+            });
+        }
+        self.rejected = rejected_now;
+        let best = self.choose(&accepted, &candidates, prior);
+        let mut leader = None;
+        if let Some((index, probability)) = best {
+            candidates[index].verdict = Verdict::Leader;
+            let bbox = candidates[index].bbox;
+            if let Some(e) = &inputs[index].embedding {
+                self.knn.add_positive(e, false)?;
+            }
+            self.last_box = Some(bbox);
+            self.last_confirmed = Some(stamp);
+            leader = Some(LeaderBox {
+                bbox,
+                source: BoxSource::Detection,
+                confidence: probability,
+            });
+        }
+        Ok(LeaderEstimate {
+            stamp,
+            phase: self.phase,
+            leader,
+            candidates,
+        })
+    }
+
+    /// Whether `bbox` is the same person as a box rejected at the previous detection step:
+    /// it overlaps that box by at least `rejected_iou`, and more than it overlaps the last
+    /// leader box (so a leader standing next to a stranger is not mistaken for them).
+    fn was_rejected(&self, bbox: &BoxPx) -> bool {
+        let leader_overlap = self.last_box.map(|b| b.iou(bbox)).unwrap_or(0.0);
+        self.rejected.iter().any(|r| {
+            let overlap = r.iou(bbox);
+            overlap >= self.params.rejected_iou && overlap > leader_overlap
+        })
+    }
+
+    /// The accepted candidate with the highest leader probability; with a prior, the one
+    /// nearest the prior among those within `ambiguity_margin` of the best.
+    fn choose(
+        &self,
+        accepted: &[(usize, f64)],
+        candidates: &[Candidate],
+        prior: Option<LeaderPrior>,
+    ) -> Option<(usize, f64)> {
+        let best = accepted
+            .iter()
+            .copied()
+            .max_by(|a, b| a.1.total_cmp(&b.1).then(b.0.cmp(&a.0)))?;
+        let Some(prior) = prior else {
+            return Some(best);
+        };
+        let distance = |i: usize| {
+            let (u, v) = candidates[i].bbox.centre();
+            (u - prior.centre_px.0).hypot(v - prior.centre_px.1)
+        };
+        accepted
+            .iter()
+            .copied()
+            .filter(|a| a.1 >= best.1 - self.params.ambiguity_margin)
+            .min_by(|a, b| distance(a.0).total_cmp(&distance(b.0)).then(a.0.cmp(&b.0)))
+    }
+}
