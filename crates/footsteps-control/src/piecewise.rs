@@ -58,13 +58,22 @@ impl Piece {
         let sign = self.curvature.signum();
         let theta = (sign * radial.x).atan2(-sign * radial.y);
         let u_free = (sign * angle_diff(theta, self.start.theta)).rem_euclid(TAU) * r.abs();
-        let mut best = (f64::INFINITY, 0.0);
-        // The distance along a circle is not monotonic in u, so also try the range's ends.
-        for u in [u_free.clamp(lo, hi), lo, hi] {
+        let circumference = TAU * r.abs();
+        let mut best = (f64::INFINITY, lo);
+        let mut consider = |u: f64| {
             let d = self.pose_at(u).position().distance(p);
             if d < best.0 {
                 best = (d, u);
             }
+        };
+        // The distance along a circle is not monotonic in u: try the range's ends and every
+        // turn of the free minimum inside the range (an arc may wind more than once).
+        consider(lo);
+        consider(hi);
+        let mut u = u_free + ((lo - u_free) / circumference).ceil().max(0.0) * circumference;
+        while u <= hi {
+            consider(u);
+            u += circumference;
         }
         best.1
     }
