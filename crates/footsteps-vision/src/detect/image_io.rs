@@ -38,16 +38,19 @@ pub fn to_rgb(image: DynamicImage) -> RgbImage {
 }
 
 /// Reads an image file (PNG, JPEG or PNM, detected from its content) as 8-bit RGB.
+///
+/// A JPEG without its end-of-image marker is refused as truncated: the decoder would
+/// otherwise fill the missing part with grey and return a silently wrong picture.
 pub fn load_rgb(path: &Path) -> Result<RgbImage, ImageError> {
     let unreadable = |reason: String| ImageError::Unreadable {
         path: path.to_path_buf(),
         reason,
     };
-    let reader = image::ImageReader::open(path)
-        .map_err(|e| unreadable(e.to_string()))?
-        .with_guessed_format()
-        .map_err(|e| unreadable(e.to_string()))?;
-    let image = reader.decode().map_err(|e| unreadable(e.to_string()))?;
+    let bytes = std::fs::read(path).map_err(|e| unreadable(e.to_string()))?;
+    if bytes.starts_with(&[0xFF, 0xD8]) && !jpeg_has_end_marker(&bytes) {
+        return Err(unreadable("truncated JPEG (no end-of-image marker)".into()));
+    }
+    let image = image::load_from_memory(&bytes).map_err(|e| unreadable(e.to_string()))?;
     let rgb = to_rgb(image);
     if rgb.width() == 0 || rgb.height() == 0 {
         return Err(ImageError::Empty {
@@ -57,6 +60,17 @@ pub fn load_rgb(path: &Path) -> Result<RgbImage, ImageError> {
         });
     }
     Ok(rgb)
+}
+
+/// Whether a JPEG stream ends with the EOI marker (FF D9), ignoring trailing padding
+/// bytes (zeros or 0xFF) that some writers append.
+fn jpeg_has_end_marker(bytes: &[u8]) -> bool {
+    let end = bytes
+        .iter()
+        .rposition(|&b| b != 0x00 && b != 0xFF)
+        .map_or(0, |i| i + 1);
+    // The last significant byte must be the D9 of an FF D9 pair.
+    end >= 2 && bytes[end - 1] == 0xD9 && bytes[end - 2] == 0xFF
 }
 
 /// Errors of [`image_files_in`].

@@ -1,0 +1,110 @@
+//! `footsteps reid --positives DIR --negatives DIR QUERY... [--json]`: the KNN recogniser
+//! learns the leader from the crops in `--positives` (with negatives drawn from the
+//! gallery `--negatives`, balanced as in the bootstrap phase) and decides for each query
+//! crop whether it is the leader, with a confidence.
+//!
+//! A query may be an image or a folder of images.
+
+use std::path::{Path, PathBuf};
+
+use footsteps_vision::detect::{image_files_in, load_rgb};
+use footsteps_vision::embed::{AppearanceEmbedder, MobileNetEmbedder};
+use footsteps_vision::reid::{Gallery, KnnParams, KnnRecogniser};
+use serde::Serialize;
+
+/// Arguments of `footsteps reid`.
+#[derive(Debug, clap::Args)]
+pub struct ReidArgs {
+    /// Folder of crops of the leader.
+    #[arg(long)]
+    pub positives: PathBuf,
+    /// Folder of crops of other people (the gallery negatives are drawn from).
+    #[arg(long)]
+    pub negatives: PathBuf,
+    /// Query crops (images, or folders of images).
+    #[arg(required = true)]
+    pub queries: Vec<PathBuf>,
+    /// Neighbours that vote.
+    #[arg(long, default_value_t = 5)]
+    pub k: usize,
+    /// Seed of the gallery sampling.
+    #[arg(long, default_value_t = 7)]
+    pub seed: u64,
+    /// Print one JSON document instead of a table.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// One query's answer.
+#[derive(Debug, Serialize)]
+struct QueryOut {
+    query: String,
+    leader: bool,
+    confidence: f64,
+    leader_probability: f64,
+}
+
+fn expand(queries: &[PathBuf]) -> anyhow::Result<Vec<PathBuf>> {
+    let mut files = Vec::new();
+    for q in queries {
+        if q.is_dir() {
+            files.extend(image_files_in(q)?);
+        } else {
+            files.push(q.clone());
+        }
+    }
+    Ok(files)
+}
+
+fn embed_files(
+    files: &[PathBuf],
+    embedder: &mut MobileNetEmbedder,
+) -> anyhow::Result<Vec<Vec<f32>>> {
+    let images = files
+        .iter()
+        .map(|f| load_rgb(f))
+        .collect::<Result<Vec<_>, _>>()?;
+    let refs: Vec<_> = images.iter().collect();
+    Ok(embedder.embed(&refs)?)
+}
+
+fn embed_dir(dir: &Path, embedder: &mut MobileNetEmbedder) -> anyhow::Result<Vec<Vec<f32>>> {
+    embed_files(&image_files_in(dir)?, embedder)
+}
+
+/// Runs `footsteps reid`.
+pub fn run(args: ReidArgs) -> anyhow::Result<()> {
+    footsteps_vision::models::ensure_models()?;
+    let mut embedder = MobileNetEmbedder::new(8)?;
+    let gallery = Gallery::from_dir(&args.negatives, &mut embedder)?;
+    let params = KnnParams {
+        k: args.k,
+        seed: args.seed,
+        ..KnnParams::default()
+    };
+    let mut knn = KnnRecogniser::new(params, gallery)?;
+    for e in embed_dir(&args.positives, &mut embedder)? {
+        knn.add_positive(&e, true)?;
+    }
+    let files = expand(&args.queries)?;
+    let embeddings = embed_files(&files, &mut embedder)?;
+    let mut out = Vec::with_capacity(files.len());
+    for (file, e) in files.iter().zip(&embeddings) {
+        let d = knn.classify(e)?;
+        out.push(QueryOut {
+            query: file.display().to_string(),
+            leader: d.leader,
+            confidence: d.confidence,
+            leader_probability: d.leader_probability,
+        });
+    }
+    if args.json {
+        println!("{}", serde_json::to_string_pretty(&out)?);
+    } else {
+        for q in &out {
+            let verdict = if q.leader { "leader" } else { "other" };
+            println!("{}: {verdict} (confidence {:.3})", q.query, q.confidence);
+        }
+    }
+    Ok(())
+}
