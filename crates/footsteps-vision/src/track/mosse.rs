@@ -41,8 +41,10 @@ pub struct MosseParams {
     pub max_scale: f64,
     /// Seed of the warps (default 0); same seed, same filter.
     pub seed: u64,
-    /// Extra context around the box, as a fraction of its size (default 0.0: the
-    /// template is the box, as in the paper).
+    /// Extra context around the box, as a fraction of its size (default 0.5; the paper
+    /// uses the box alone, 0.0). Context makes the filter more discriminative and lets
+    /// it follow larger motions (the every-second-frame tennis clip needs it), at the
+    /// cost of a larger template.
     pub padding: f64,
     /// Largest template area (samples², default 16 384); larger boxes are downsampled.
     pub max_template_area: usize,
@@ -63,7 +65,7 @@ impl Default for MosseParams {
             max_rotation: 0.1,
             max_scale: 0.05,
             seed: 0,
-            padding: 0.0,
+            padding: 0.5,
             max_template_area: 16_384,
             psr_exclusion: 5,
             loss: LossParams {
