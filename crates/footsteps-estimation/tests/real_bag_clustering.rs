@@ -14,6 +14,8 @@
 //! `--nocapture` to print the table.
 
 #![allow(clippy::unwrap_used)]
+// Scans, clusters and annotations are parallel arrays indexed by the scan number.
+#![allow(clippy::needless_range_loop)]
 
 use footsteps_core::{LaserScan, Point2, Pose2, Timestamp};
 use footsteps_estimation::cluster::{ClusterParams, LaserClusterer};

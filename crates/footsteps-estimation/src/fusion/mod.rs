@@ -8,12 +8,13 @@
 //! a cluster is the leader only if it lies within a radius of the prediction that grows
 //! with the time since the last match, and never farther than [`FusionParams::gate_max_m`].
 //! Inside the gate the cluster that agrees with the camera's leader point wins; without a
-//! camera point, the cluster nearest the prediction. A prior from the global filter
+//! camera point, the cluster nearest the prediction; among several clusters that agree
+//! with the camera point, also the one nearest the prediction. A prior from the global filter
 //! (§III-D), when offered and consistent, replaces the FSM's own prediction.
 //!
 //! | state | meaning | leaves to | when |
 //! | --- | --- | --- | --- |
-//! | `Bootstrap` | start: waiting for the leader to stand in front | `Fused` | `bootstrap_min_matches` consecutive box–cluster agreements (camera point within `match_distance_m` of a cluster), inside the cone `bootstrap_half_angle_rad` × `bootstrap_max_range_m`, each within `gate_base_m` of the previous one and spanning ≥ `bootstrap_min_duration_s` |
+//! | `Bootstrap` | start: waiting for the leader to stand in front | `Fused` | `bootstrap_min_matches` consecutive box–cluster agreements (camera point within `match_distance_m` of a cluster; steps without one pause the count, a gap over `bootstrap_max_gap_s` restarts it), inside the cone `bootstrap_half_angle_rad` × `bootstrap_max_range_m`, each within `gate_base_m` of the previous one and spanning ≥ `bootstrap_min_duration_s` |
 //! | `Fused` | a cluster in the gate agrees with the camera point | `LidarOnly` / `CameraOnly` / `Coasting` | the camera point is missing or disagrees / no cluster in the gate / neither |
 //! | `LidarOnly` | a cluster in the gate, no agreeing camera point (leader outside the camera cone, no box, or a box on someone else) | `Fused` / `CameraOnly` / `Coasting` | as above |
 //! | `CameraOnly` | no cluster in the gate, the camera point is within max(`camera_gate_m`, gate) of the prediction | `Fused` / `LidarOnly` / `Coasting` | as above |
@@ -223,6 +224,8 @@ struct Track {
 struct Candidate {
     position: Point2,
     first: Timestamp,
+    /// The latest agreement.
+    last: Timestamp,
     matches: usize,
 }
 
@@ -375,7 +378,15 @@ impl LeaderFusion {
             })
         });
         let Some((index, cluster)) = matched else {
-            self.candidate = None;
+            // Camera and LIDAR run at different rates, so a scan without an agreement only
+            // pauses the count; a longer gap restarts it.
+            self.candidate = self
+                .candidate
+                .filter(|c| input.stamp.secs_since(c.last) <= p.bootstrap_max_gap_s)
+                .map(|c| Candidate {
+                    position: lidar_from_prev * c.position,
+                    ..c
+                });
             return;
         };
         let candidate = match self.candidate {
@@ -383,12 +394,14 @@ impl LeaderFusion {
                 Candidate {
                     position: cluster,
                     first: c.first,
+                    last: input.stamp,
                     matches: c.matches + 1,
                 }
             }
             _ => Candidate {
                 position: cluster,
                 first: input.stamp,
+                last: input.stamp,
                 matches: 1,
             },
         };
@@ -450,9 +463,13 @@ impl LeaderFusion {
         // agrees with it wins, else the in-gate cluster nearest the prediction.
         let camera_gate = gate.max(p.camera_gate_m);
         let camera_ok = camera.filter(|z| z.distance(prediction) <= camera_gate);
+        // Among the in-gate clusters that agree with the camera, the one nearest the
+        // prediction: the camera vouches for identity, but its depth is biased towards
+        // the body's front and noisier than the LIDAR, so it must not pick between two
+        // agreeing clusters (a crossing pedestrian's leg paired with one of the leader's).
         let agreeing = camera_ok.and_then(|z| {
-            nearest_where(input.clusters_in_lidar, z, p.match_distance_m, |c| {
-                c.distance(prediction) <= gate
+            nearest_where(input.clusters_in_lidar, prediction, gate, |c| {
+                c.distance(z) <= p.match_distance_m
             })
         });
         let nearest_in_gate = nearest(input.clusters_in_lidar, prediction, gate);

@@ -11,6 +11,10 @@ pub struct FusionParams {
     /// Shortest time (s) the agreements must span, default 0.5. The paper's leader stands
     /// in front for ≈5 s, so even 2 s is safe; shorter starts tracking sooner.
     pub bootstrap_min_duration_s: f64,
+    /// Longest time (s) without an agreement before the Bootstrap count restarts,
+    /// default 0.3: long enough to bridge a scan without a camera frame (camera and LIDAR
+    /// run at different rates), short enough that a different person is not counted on.
+    pub bootstrap_max_gap_s: f64,
     /// Farthest range (m) at which the leader may be elected, default 4.0.
     pub bootstrap_max_range_m: f64,
     /// Half-angle (rad) of the cone in front of the LIDAR where the leader must stand to
@@ -53,6 +57,7 @@ impl Default for FusionParams {
         Self {
             bootstrap_min_matches: 5,
             bootstrap_min_duration_s: 0.5,
+            bootstrap_max_gap_s: 0.3,
             bootstrap_max_range_m: 4.0,
             bootstrap_half_angle_rad: 0.6,
             match_distance_m: 0.5,
@@ -90,6 +95,7 @@ impl FusionParams {
         }
         for (name, value) in [
             ("bootstrap_min_duration_s", self.bootstrap_min_duration_s),
+            ("bootstrap_max_gap_s", self.bootstrap_max_gap_s),
             ("gate_growth_m_per_s", self.gate_growth_m_per_s),
         ] {
             if !(value.is_finite() && value >= 0.0) {

@@ -87,18 +87,38 @@ fn bootstrap_ignores_people_outside_the_front_cone_and_restarts_on_a_gap() {
     for k in 20..24 {
         still(&mut fsm, 0.1 * k as f64, &[leader], Some(leader));
     }
-    // One step without a box breaks the run of agreements.
+    // One step without a box only pauses the count; half a second without one restarts it.
     still(&mut fsm, 2.4, &[leader], None);
-    // Five agreements span only 0.4 s: the sixth, 0.5 s after the first, elects.
-    for k in 25..30 {
-        assert_eq!(
-            still(&mut fsm, 0.1 * k as f64, &[leader], Some(leader)).state,
-            FusionState::Bootstrap
-        );
+    for k in 0..5 {
+        still(&mut fsm, 2.5 + 0.1 * k as f64, &[leader], None);
+    }
+    for k in 30..35 {
+        let out = still(&mut fsm, 0.1 * k as f64, &[leader], Some(leader));
+        assert_eq!(out.state, FusionState::Bootstrap);
     }
     assert_eq!(
-        still(&mut fsm, 3.0, &[leader], Some(leader)).state,
+        still(&mut fsm, 3.5, &[leader], Some(leader)).state,
         FusionState::Fused
+    );
+}
+
+#[test]
+fn bootstrap_bridges_scans_without_a_camera_frame() {
+    let mut fsm = LeaderFusion::new(FusionParams::default()).unwrap();
+    let leader = Point2::new(1.6, 0.0);
+    // A 15 Hz camera against a 20 Hz LIDAR: every fourth scan has no box.
+    let mut elected = None;
+    for k in 0..20 {
+        let camera = (k % 4 != 3).then_some(leader + Point2::new(-0.17, 0.0));
+        if still(&mut fsm, 0.05 * k as f64, &[leader], camera).state == FusionState::Fused {
+            elected = Some(k);
+            break;
+        }
+    }
+    assert_eq!(
+        elected,
+        Some(10),
+        "the agreements first span 0.5 s at k = 10"
     );
 }
 
