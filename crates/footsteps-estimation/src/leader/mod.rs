@@ -448,10 +448,13 @@ impl LeaderTracker {
         };
 
         // Everything succeeded: commit.
+        // A camera point stays usable until it ages out: the camera (15–30 Hz) and the
+        // LIDAR (20 Hz) are not synchronised, and consuming a point with one scan would
+        // leave every few scans without a box, breaking the bootstrap's run of agreements.
         if self.camera.is_some() && camera.is_none() {
             self.stale_camera_points += 1;
+            self.camera = None;
         }
-        self.camera = None;
         self.pose_source = pose_source;
         self.fusion = fusion;
         self.filter = filter;
