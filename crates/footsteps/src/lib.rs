@@ -2,4 +2,6 @@
 //! wheel commands, leader estimates, the reconstructed path and events.
 
 pub mod drivers;
+pub mod follower;
 pub mod report;
+pub mod run;

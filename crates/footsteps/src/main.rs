@@ -14,20 +14,40 @@ struct Cli {
 
 #[derive(Debug, Subcommand)]
 enum Command {
+    /// The paper's hallway experiment with the whole pipeline in the loop: report + figures.
+    Demo(cli::demo::DemoArgs),
     /// Run a simulated scenario with a chosen driver and write its log and figures.
     Sim(cli::sim::SimArgs),
     /// Path reconstruction tools (G1 clothoid, G2 spline, LOESS), JSON on stdout.
     #[command(subcommand)]
     Path(cli::path::PathCommand),
+    /// Teach and repeat: drive a stored path in the simulator without a leader.
+    Repeat(cli::repeat::RepeatArgs),
+    /// Run an image tracker (MOSSE, KCF, CSRT) over a folder of frames.
+    Track(cli::track::TrackArgs),
+    /// Detect people in images with the SSD detector (boxes in pixels).
+    Detect(cli::detect::DetectArgs),
+    /// Decide whether query crops show the leader learnt from a folder of crops (KNN).
+    Reid(cli::reid::ReidArgs),
+    /// Find and follow the leader over a folder of frames (bootstrap, gate, KNN, tracker).
+    Identify(cli::identify::IdentifyArgs),
 }
 
 fn main() -> anyhow::Result<()> {
     tracing_subscriber::fmt()
-        .with_env_filter(tracing_subscriber::EnvFilter::try_from_default_env().unwrap_or_else(|_| "warn".into()))
+        .with_env_filter(
+            tracing_subscriber::EnvFilter::try_from_default_env().unwrap_or_else(|_| "warn".into()),
+        )
         .with_writer(std::io::stderr)
         .init();
     match Cli::parse().command {
+        Command::Demo(args) => cli::demo::run(args),
         Command::Sim(args) => cli::sim::run(args),
         Command::Path(command) => cli::path::run(command),
+        Command::Repeat(args) => cli::repeat::run(args),
+        Command::Track(args) => cli::track::run(args),
+        Command::Detect(args) => cli::detect::run(args),
+        Command::Reid(args) => cli::reid::run(args),
+        Command::Identify(args) => cli::identify::run(args),
     }
 }

@@ -1,4 +1,10 @@
 //! One module per subcommand: each parses its own arguments and calls the library crates.
 
+pub mod demo;
+pub mod detect;
+pub mod identify;
 pub mod path;
+pub mod reid;
+pub mod repeat;
 pub mod sim;
+pub mod track;

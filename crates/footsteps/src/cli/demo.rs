@@ -1,0 +1,290 @@
+//! `footsteps demo`: the paper's hallway experiment with the whole pipeline in the loop.
+
+use anyhow::Context;
+use footsteps::run::{PipelineRun, RunOptions, Traces, build_identifier, run_pipeline};
+use footsteps_core::Point2;
+use footsteps_io::plot::{Figure, Series, SeriesStyle};
+use footsteps_sim::{ObstacleShape, Scenario, SimMap};
+use footsteps_vision::identify::LeaderIdentifier;
+use std::io::IsTerminal;
+use std::path::{Path, PathBuf};
+
+/// Arguments of `footsteps demo`.
+#[derive(Debug, clap::Args)]
+pub struct DemoArgs {
+    /// Scenario file (default: the shipped hallway).
+    #[arg(long)]
+    pub scenario: Option<PathBuf>,
+    /// Seed (default: the scenario's).
+    #[arg(long)]
+    pub seed: Option<u64>,
+    /// Where the figures go.
+    #[arg(long, default_value = "out/demo")]
+    pub out: PathBuf,
+    /// Tell people apart by geometry only, without the CNN (faster, no model files).
+    #[arg(long)]
+    pub no_cnn: bool,
+    /// Print the report as one JSON object on stdout.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// The repository root: the shipped scenarios and test data live there.
+pub fn repo_root() -> PathBuf {
+    let manifest = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let from_build = manifest
+        .parent()
+        .and_then(Path::parent)
+        .map(Path::to_path_buf);
+    match from_build {
+        Some(root) if root.join("scenarios").is_dir() => root,
+        _ => PathBuf::from("."),
+    }
+}
+
+/// Loads the CNN recogniser, fetching the model files first if they are missing.
+pub fn load_identifier(quiet: bool) -> anyhow::Result<LeaderIdentifier> {
+    let root = repo_root();
+    let missing =
+        footsteps_vision::models::model_path(footsteps_vision::models::EMBEDDER_FILE).is_err();
+    if missing {
+        if !quiet {
+            eprintln!(
+                "footsteps: the model files are missing; fetching them with {}",
+                footsteps_vision::models::FETCH_COMMAND
+            );
+        }
+        footsteps_vision::models::ensure_models().context("fetching the model files")?;
+    }
+    let params = footsteps::follower::FollowerParams::default();
+    build_identifier(
+        &root.join("testdata/vision/gallery"),
+        params.identifier,
+        params.knn,
+    )
+    .context("building the CNN recogniser")
+}
+
+/// Runs `footsteps demo`.
+pub fn run(args: DemoArgs) -> anyhow::Result<()> {
+    let root = repo_root();
+    let scenario_path = args
+        .scenario
+        .clone()
+        .unwrap_or_else(|| root.join("scenarios/hallway.toml"));
+    let scenario = Scenario::load(&scenario_path)
+        .with_context(|| format!("loading {}", scenario_path.display()))?;
+    let identifier = if args.no_cnn {
+        None
+    } else {
+        Some(load_identifier(args.json)?)
+    };
+    let options = RunOptions {
+        seed: args.seed.unwrap_or(scenario.seed),
+        ..RunOptions::default()
+    };
+    let bar = progress_bar(!args.json);
+    let run = run_pipeline(&scenario, &options, identifier, |f| {
+        if let Some(bar) = &bar {
+            bar.set_position((f * 1000.0) as u64);
+        }
+    })?;
+    if let Some(bar) = bar {
+        bar.finish_and_clear();
+    }
+    let figures = write_figures(&args.out, &scenario, Some(&scenario.map), &run)?;
+    if args.json {
+        println!("{}", serde_json::to_string_pretty(&run.report)?);
+    } else {
+        print_report(&run, args.no_cnn);
+        for f in figures {
+            println!("figure        {}", f.display());
+        }
+    }
+    Ok(())
+}
+
+/// A progress bar on stderr when it is a terminal and output is for people.
+pub fn progress_bar(enabled: bool) -> Option<indicatif::ProgressBar> {
+    (enabled && std::io::stderr().is_terminal()).then(|| {
+        let bar = indicatif::ProgressBar::new(1000);
+        bar.set_style(
+            indicatif::ProgressStyle::with_template(
+                "{spinner} simulating [{bar:40}] {percent}% ({elapsed})",
+            )
+            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+        );
+        bar
+    })
+}
+
+fn print_report(run: &PipelineRun, no_cnn: bool) {
+    let r = &run.report;
+    println!(
+        "scenario      {} (seed {}), recognition: {}",
+        r.scenario,
+        r.seed,
+        if no_cnn { "geometric" } else { "CNN + KNN" }
+    );
+    println!(
+        "following     error vs the leader's footsteps: RMS {:.3} m, p95 {:.3} m, max {:.3} m ({} samples)",
+        r.error_rms_m, r.error_p95_m, r.error_max_m, r.error_samples
+    );
+    println!(
+        "leader        estimate RMS {:.3} m vs truth, {} identity switches",
+        r.identity.leader_error_rms_m, r.identity_switches
+    );
+    let fusion: Vec<String> = r
+        .fusion_seconds
+        .iter()
+        .filter(|(_, s)| **s > 0.0)
+        .map(|(k, s)| format!("{k} {s:.1} s"))
+        .collect();
+    println!("fusion        {}", fusion.join(", "));
+    println!(
+        "safety        {} obstacle stops, {} alarms, {} faults, {} collisions, min clearance {:.2} m",
+        r.stops, r.alarms, r.faults, r.collisions, r.min_clearance_m
+    );
+    println!("path          {:.1} m reconstructed", r.path_length_m);
+    println!(
+        "time          {:.1} s simulated in {:.2} s wall ({:.1}x real time)",
+        r.simulated_s,
+        r.wall_s,
+        r.simulated_s / r.wall_s.max(1e-9)
+    );
+    for e in &r.expected {
+        println!(
+            "expected      {} [{:.0}-{:.0} s]: {} ({})",
+            e.kind,
+            e.from_s,
+            e.to_s,
+            if e.met { "met" } else { "NOT met" },
+            e.observed
+        );
+    }
+}
+
+/// Writes the paper-style figures: top view (map, leader measurements, path, robot) and
+/// the following error over time, as SVG and PNG.
+pub fn write_figures(
+    out: &Path,
+    scenario: &Scenario,
+    map: Option<&SimMap>,
+    run: &PipelineRun,
+) -> anyhow::Result<Vec<PathBuf>> {
+    std::fs::create_dir_all(out).with_context(|| format!("creating {}", out.display()))?;
+    let top = top_view(scenario, map, &run.traces, run.report.seed);
+    let error = error_figure(&run.traces);
+    let mut written = Vec::new();
+    for (stem, fig) in [("top_view", &top), ("following_error", &error)] {
+        let size = fig.size_for_width(1400);
+        let svg = out.join(format!("{stem}.svg"));
+        let png = out.join(format!("{stem}.png"));
+        fig.save_svg(&svg, size)
+            .with_context(|| format!("writing {}", svg.display()))?;
+        fig.save_png(&png, size)
+            .with_context(|| format!("writing {}", png.display()))?;
+        written.extend([svg, png]);
+    }
+    Ok(written)
+}
+
+fn top_view(scenario: &Scenario, map: Option<&SimMap>, traces: &Traces, seed: u64) -> Figure {
+    let mut fig = Figure {
+        title: format!(
+            "{} (seed {seed}): leader (red), measured (stars), clothoid path (green), robot (blue)",
+            scenario.name
+        ),
+        walls: map
+            .map(|m| m.segments().iter().map(|s| [s.a, s.b]).collect())
+            .unwrap_or_default(),
+        ..Default::default()
+    };
+    for o in &scenario.obstacles {
+        match &o.shape {
+            ObstacleShape::Polygon(points) => fig.polygons.push(points.clone()),
+            ObstacleShape::Circle(c) => fig.polygons.push(
+                (0..24)
+                    .map(|k| {
+                        c.centre
+                            + Point2::from_angle(k as f64 * std::f64::consts::TAU / 24.0)
+                                * c.radius_m
+                    })
+                    .collect(),
+            ),
+        }
+    }
+    for (name, points) in &traces.pedestrians {
+        fig.series.push(Series {
+            label: name.clone(),
+            color: (150, 150, 150),
+            style: SeriesStyle::Line,
+            size: 1,
+            points: points.clone(),
+        });
+    }
+    fig.series.push(Series {
+        label: "leader (truth)".into(),
+        color: (220, 40, 40),
+        style: SeriesStyle::Line,
+        size: 2,
+        points: traces.leader.clone(),
+    });
+    fig.series.push(Series {
+        label: "leader measured".into(),
+        color: (240, 140, 0),
+        style: SeriesStyle::Stars,
+        size: 3,
+        points: traces.leader_measured.iter().step_by(2).copied().collect(),
+    });
+    fig.series.push(Series {
+        label: "clothoid path".into(),
+        color: (20, 160, 60),
+        style: SeriesStyle::Line,
+        size: 2,
+        points: traces.path.clone(),
+    });
+    fig.series.push(Series {
+        label: "robot".into(),
+        color: (30, 80, 220),
+        style: SeriesStyle::Line,
+        size: 2,
+        points: traces.robot.clone(),
+    });
+    fig
+}
+
+fn error_figure(traces: &Traces) -> Figure {
+    // Plotted in the figure's plane: x = time (s), y = error scaled to decimetres so the
+    // curve is readable at equal aspect.
+    let points: Vec<Point2> = traces
+        .error_over_time
+        .iter()
+        .map(|&(t, e)| Point2::new(t, e * 100.0 / 10.0))
+        .collect();
+    let axis = vec![
+        Point2::new(points.first().map_or(0.0, |p| p.x), 0.0),
+        Point2::new(points.last().map_or(1.0, |p| p.x), 0.0),
+    ];
+    Figure {
+        title: "following error over time (x: s, y: dm)".into(),
+        walls: Vec::new(),
+        polygons: Vec::new(),
+        series: vec![
+            Series {
+                label: "zero".into(),
+                color: (120, 120, 120),
+                style: SeriesStyle::Line,
+                size: 1,
+                points: axis,
+            },
+            Series {
+                label: "error".into(),
+                color: (30, 80, 220),
+                style: SeriesStyle::Line,
+                size: 2,
+                points,
+            },
+        ],
+    }
+}

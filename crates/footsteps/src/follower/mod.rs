@@ -1,0 +1,435 @@
+//! The [`Follower`]: every stage of the paper in one synchronous object.
+//!
+//! ```text
+//!  PersonObservations / CameraFrame ─▶ leader identification ─▶ box + depth ─▶ point in ⟨L⟩ ─┐
+//!  Odometry ─▶ LeaderTracker.on_odometry ─────────────────────────────────────────────────┤
+//!  LaserScan ─▶ LeaderTracker.on_scan (cluster, localise, fuse, GPB1) ─▶ leader in ⟨W⟩ ────┤
+//!                                     └─▶ scan points in ⟨R⟩ (safety corridor)            │
+//!  leader in ⟨W⟩ ─▶ PathReconstructor (recorder, LOESS, resampling, G2 spline) ─▶ path     │
+//!  every odometry message ─▶ Supervisor.step(path, robot pose, scan, status) ─▶ Twist      │
+//!  filtered leader, predicted ─▶ back to the vision gate and the fusion gate ◀────────────┘
+//! ```
+//!
+//! The robot pose used by the controller between scans is the pose localised at the last
+//! scan, moved on by the odometry increment since then, so commands go out at the
+//! odometry rate (50–100 Hz) while the map matcher runs at the scan rate.
+//!
+//! Messages may arrive in any interleaving; each input must not go back in time. A
+//! message that a stage refuses is reported as an error and leaves the follower as it
+//! was, so the caller can log it and carry on.
+
+mod camera_point;
+mod params;
+mod state;
+
+pub use camera_point::{box_to_lidar, lidar_to_pixel};
+pub use params::{FollowerParams, Recognition, SensorMounting};
+pub use state::{FollowerEvent, FollowerState};
+
+use footsteps_control::{ControlInput, DriveMode, EstimatorStatus, LeaderStatus, Supervisor};
+use footsteps_core::{
+    CameraFrame, CameraIntrinsics, LaserScan, Message, OccupancyGrid, Odometry, PersonObservations,
+    Point2, Pose2, Timestamp, Twist,
+};
+use footsteps_estimation::filter::LeaderEstimate;
+use footsteps_estimation::fusion::FusionState;
+use footsteps_estimation::leader::{LeaderError, LeaderTracker, LeaderUpdate};
+use footsteps_estimation::localization::MapLocalizer;
+use footsteps_path::{ClothoidPath, PathError, PathReconstructor};
+use footsteps_vision::identify::{IdentifyError, LeaderIdentifier, LeaderPrior};
+use thiserror::Error;
+
+/// Why the follower refused a message or could not be built.
+#[derive(Debug, Error)]
+pub enum FollowerError {
+    /// The estimation stage refused a scan, odometry or camera point.
+    #[error("estimation: {0}")]
+    Estimation(#[from] LeaderError),
+    /// The path stage refused a leader position.
+    #[error("path: {0}")]
+    Path(#[from] PathError),
+    /// The vision stage refused a frame or observations.
+    #[error("vision: {0}")]
+    Vision(#[from] IdentifyError),
+    /// The controller's parameters are invalid.
+    #[error("control: {0}")]
+    Control(#[from] footsteps_control::ControlError),
+    /// The localiser could not be built from the map.
+    #[error("localisation: {0}")]
+    Localization(#[from] footsteps_estimation::localization::LocalizationError),
+    /// A message broke its own invariants.
+    #[error("invalid message: {0}")]
+    Message(#[from] footsteps_core::MessageError),
+    /// A camera frame arrived but the follower has no detector to look at it.
+    #[error("a raw CameraFrame needs the CNN recogniser with a detector; this follower has none")]
+    NoDetector,
+}
+
+/// What the follower answers to one message.
+#[derive(Debug, Clone, PartialEq)]
+pub struct FollowerOutput {
+    /// The wheel command, on messages that run the controller (odometry).
+    pub command: Option<Twist>,
+    /// The pipeline state after the message.
+    pub state: FollowerState,
+    /// The filtered leader in ⟨W⟩, after scans that updated it.
+    pub leader: Option<LeaderEstimate>,
+    /// Everything that changed.
+    pub events: Vec<FollowerEvent>,
+}
+
+/// The whole pipeline: sensor messages in, wheel commands, leader, path and events out.
+pub struct Follower {
+    params: FollowerParams,
+    tracker: LeaderTracker,
+    identifier: Option<LeaderIdentifier>,
+    reconstructor: PathReconstructor,
+    supervisor: Supervisor,
+    scan_in_robot: Vec<Point2>,
+    have_scan: bool,
+    last_update: Option<LeaderUpdate>,
+    odom_at_last_scan: Option<Pose2>,
+    last_odom: Option<Pose2>,
+    world_from_robot_at_scan: Pose2,
+    state: FollowerState,
+    fusion_state: FusionState,
+    people_frames: usize,
+}
+
+impl std::fmt::Debug for Follower {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Follower")
+            .field("state", &self.state)
+            .field("fusion_state", &self.fusion_state)
+            .finish_non_exhaustive()
+    }
+}
+
+impl Follower {
+    /// A follower starting at `world_from_robot`. With a `map` the robot is localised
+    /// against it; without, the pose is dead-reckoned from odometry. `identifier` is the
+    /// CNN recogniser (required for [`Recognition::Cnn`]); without it the geometric
+    /// recogniser is used whatever `params.recognition` says.
+    pub fn new(
+        params: FollowerParams,
+        world_from_robot: Pose2,
+        map: Option<&OccupancyGrid>,
+        identifier: Option<LeaderIdentifier>,
+    ) -> Result<Self, FollowerError> {
+        let robot_from_lidar = params.mounting.robot_from_lidar;
+        let tracker = match map {
+            Some(grid) => {
+                let localizer = MapLocalizer::new(
+                    grid,
+                    robot_from_lidar,
+                    world_from_robot,
+                    Default::default(),
+                )?;
+                LeaderTracker::with_localizer(params.tracker, robot_from_lidar, localizer)?
+            }
+            None => LeaderTracker::new(params.tracker, robot_from_lidar, world_from_robot)?,
+        };
+        let identifier = if params.recognition == Recognition::Cnn {
+            identifier
+        } else {
+            None
+        };
+        Ok(Self {
+            reconstructor: PathReconstructor::new(params.path)?,
+            supervisor: Supervisor::new(params.control, DriveMode::Follow)?,
+            params,
+            tracker,
+            identifier,
+            scan_in_robot: Vec::new(),
+            have_scan: false,
+            last_update: None,
+            odom_at_last_scan: None,
+            last_odom: None,
+            world_from_robot_at_scan: world_from_robot,
+            state: FollowerState::Bootstrap,
+            fusion_state: FusionState::Bootstrap,
+            people_frames: 0,
+        })
+    }
+
+    /// The parameters in use.
+    pub fn params(&self) -> &FollowerParams {
+        &self.params
+    }
+
+    /// The reconstructed path so far (the leader's footsteps as a G2 clothoid spline).
+    pub fn path(&self) -> Option<&ClothoidPath> {
+        self.reconstructor.path()
+    }
+
+    /// The waypoints the spline passes through.
+    pub fn waypoints(&self) -> &[Point2] {
+        self.reconstructor.waypoints()
+    }
+
+    /// The pipeline state.
+    pub fn state(&self) -> FollowerState {
+        self.state
+    }
+
+    /// The leader tracker (fusion state, statistics, robot pose).
+    pub fn tracker(&self) -> &LeaderTracker {
+        &self.tracker
+    }
+
+    /// The latest scan's estimation result.
+    pub fn last_update(&self) -> Option<&LeaderUpdate> {
+        self.last_update.as_ref()
+    }
+
+    /// The best current robot pose in ⟨W⟩: localised at the last scan, moved on by odometry.
+    pub fn world_from_robot(&self) -> Pose2 {
+        match (self.odom_at_last_scan, self.last_odom) {
+            (Some(at_scan), Some(now)) => self.world_from_robot_at_scan * at_scan.between(now),
+            _ => self.world_from_robot_at_scan,
+        }
+    }
+
+    /// Feeds one message.
+    pub fn handle(&mut self, message: &Message) -> Result<FollowerOutput, FollowerError> {
+        let mut events = Vec::new();
+        let mut command = None;
+        let mut leader = None;
+        match message {
+            Message::Odometry(odometry) => command = Some(self.on_odometry(odometry, &mut events)?),
+            Message::Scan(scan) => leader = self.on_scan(scan, &mut events)?,
+            Message::People(people) => self.on_people(people)?,
+            Message::Camera(frame) => self.on_camera(frame)?,
+        }
+        self.update_state(message.stamp(), &mut events);
+        Ok(FollowerOutput {
+            command,
+            state: self.state,
+            leader,
+            events,
+        })
+    }
+
+    fn on_odometry(
+        &mut self,
+        odometry: &Odometry,
+        events: &mut Vec<FollowerEvent>,
+    ) -> Result<Twist, FollowerError> {
+        self.tracker.on_odometry(odometry)?;
+        self.last_odom = Some(odometry.pose);
+        let world_from_robot = self.world_from_robot();
+        let (leader_status, estimator_status) = self.statuses();
+        let mut input =
+            ControlInput::new(odometry.stamp, world_from_robot, self.reconstructor.path());
+        input.leader = leader_status;
+        input.estimator = estimator_status;
+        if self.have_scan {
+            input = input.with_scan(&self.scan_in_robot);
+        }
+        let (twist, control_events) = self.supervisor.step(&input);
+        events.extend(control_events.into_iter().map(FollowerEvent::Control));
+        Ok(twist)
+    }
+
+    fn statuses(&self) -> (LeaderStatus, EstimatorStatus) {
+        let leader = if self.fusion_state == FusionState::Lost {
+            LeaderStatus::Lost
+        } else {
+            LeaderStatus::Tracked
+        };
+        let fault = self.last_update.as_ref().is_some_and(|u| u.fault);
+        (
+            leader,
+            if fault {
+                EstimatorStatus::Fault
+            } else {
+                EstimatorStatus::Ok
+            },
+        )
+    }
+
+    fn on_scan(
+        &mut self,
+        scan: &LaserScan,
+        events: &mut Vec<FollowerEvent>,
+    ) -> Result<Option<LeaderEstimate>, FollowerError> {
+        let update = self.tracker.on_scan(scan)?;
+        let robot_from_lidar = self.params.mounting.robot_from_lidar;
+        self.scan_in_robot.clear();
+        self.scan_in_robot
+            .extend(scan.valid_points().map(|(_, p)| robot_from_lidar * p));
+        self.have_scan = true;
+        self.world_from_robot_at_scan = update.world_from_robot;
+        self.odom_at_last_scan = self.last_odom;
+        let state = update.fusion.state;
+        if state != self.fusion_state {
+            events.push(FollowerEvent::Fusion {
+                stamp: scan.stamp,
+                from: self.fusion_state,
+                to: state,
+            });
+            self.fusion_state = state;
+        }
+        let estimate = update.estimate.clone();
+        if let Some(estimate) = &estimate
+            && state.is_tracking()
+            && !estimate.fault
+        {
+            self.reconstructor.offer(scan.stamp, estimate.position)?;
+        }
+        self.last_update = Some(update);
+        Ok(estimate)
+    }
+
+    fn on_people(&mut self, people: &PersonObservations) -> Result<(), FollowerError> {
+        people.intrinsics.validate()?;
+        let prior_in_lidar = self.tracker.prior_in_lidar(people.stamp);
+        let prior = prior_in_lidar.and_then(|p| self.prior_pixel(p, &people.intrinsics));
+        // The simulated camera gives boxes, not images, so there is no image tracker to
+        // run between detection steps; the geometric gate around the filter's prior plays
+        // its part, and the CNN runs every `detect_every` frames as in the paper.
+        self.people_frames += 1;
+        let detection_step = self.fusion_state == FusionState::Bootstrap
+            || self.fusion_state == FusionState::Lost
+            || prior_in_lidar.is_none()
+            || (self.people_frames - 1) % self.params.identifier.detect_every.max(1) == 0;
+        let chosen = match self.identifier.as_mut().filter(|_| detection_step) {
+            Some(identifier) => {
+                let estimate = identifier.step_observations(people, prior)?;
+                estimate.leader.and_then(|leader| {
+                    // The identifier returns the box; its depth comes with the observation.
+                    people
+                        .observations
+                        .iter()
+                        .find(|o| o.bbox == leader.bbox)
+                        .and_then(|o| o.depth_m.map(|d| (o.bbox, d)))
+                })
+            }
+            None => self.geometric_choice(people, prior_in_lidar),
+        };
+        if let Some((bbox, depth_m)) = chosen
+            && let Some(point) = box_to_lidar(
+                &bbox,
+                depth_m,
+                &people.intrinsics,
+                &self.params.mounting.lidar_from_camera,
+            )
+        {
+            self.tracker.on_camera_point(people.stamp, point)?;
+        }
+        Ok(())
+    }
+
+    fn on_camera(&mut self, frame: &CameraFrame) -> Result<(), FollowerError> {
+        frame.validate()?;
+        let prior = self
+            .tracker
+            .prior_in_lidar(frame.stamp)
+            .and_then(|p| self.prior_pixel(p, &frame.intrinsics));
+        let Some(identifier) = self.identifier.as_mut() else {
+            return Err(FollowerError::NoDetector);
+        };
+        let estimate = identifier.step_frame(frame.stamp, &frame.rgb, prior)?;
+        if let Some(leader) = estimate.leader
+            && let Some(depth_m) = median_depth_in_centre(frame, &leader.bbox)
+            && let Some(point) = box_to_lidar(
+                &leader.bbox,
+                depth_m,
+                &frame.intrinsics,
+                &self.params.mounting.lidar_from_camera,
+            )
+        {
+            self.tracker.on_camera_point(frame.stamp, point)?;
+        }
+        Ok(())
+    }
+
+    fn prior_pixel(
+        &self,
+        prior_in_lidar: Point2,
+        intrinsics: &CameraIntrinsics,
+    ) -> Option<LeaderPrior> {
+        let m = &self.params.mounting;
+        lidar_to_pixel(
+            prior_in_lidar,
+            m.body_centre_above_lidar_m,
+            intrinsics,
+            &m.lidar_from_camera,
+        )
+        .map(|centre_px| LeaderPrior {
+            centre_px,
+            radius_px: Some(self.params.prior_radius_px),
+        })
+    }
+
+    /// The geometric recogniser: the largest box while bootstrapping, afterwards the box
+    /// nearest the filter's prediction within the gate.
+    fn geometric_choice(
+        &self,
+        people: &PersonObservations,
+        prior_in_lidar: Option<Point2>,
+    ) -> Option<(footsteps_core::BoxPx, f64)> {
+        let lidar_from_camera = &self.params.mounting.lidar_from_camera;
+        let usable = people
+            .observations
+            .iter()
+            .filter_map(|o| o.depth_m.filter(|_| o.bbox.is_valid()).map(|d| (o.bbox, d)));
+        match prior_in_lidar {
+            None if self.fusion_state == FusionState::Bootstrap => {
+                usable.max_by(|a, b| a.0.area().total_cmp(&b.0.area()))
+            }
+            None => None,
+            Some(prior) => usable
+                .filter_map(|(bbox, d)| {
+                    let p = box_to_lidar(&bbox, d, &people.intrinsics, lidar_from_camera)?;
+                    let gap = p.distance(prior);
+                    (gap <= self.params.geometric_gate_m).then_some((bbox, d, gap))
+                })
+                .min_by(|a, b| a.2.total_cmp(&b.2))
+                .map(|(bbox, d, _)| (bbox, d)),
+        }
+    }
+
+    fn update_state(&mut self, stamp: Timestamp, events: &mut Vec<FollowerEvent>) {
+        let next = FollowerState::derive(
+            self.fusion_state,
+            self.supervisor.state(),
+            self.supervisor.alarm(),
+        );
+        if next != self.state {
+            events.push(FollowerEvent::State {
+                stamp,
+                from: self.state,
+                to: next,
+            });
+            self.state = next;
+        }
+    }
+}
+
+/// The median of the valid depth pixels in the central half of a box: the person's body,
+/// not the background that fills the box's corners.
+fn median_depth_in_centre(frame: &CameraFrame, bbox: &footsteps_core::BoxPx) -> Option<f64> {
+    let inner = footsteps_core::BoxPx::new(
+        bbox.x + 0.25 * bbox.w,
+        bbox.y + 0.25 * bbox.h,
+        0.5 * bbox.w,
+        0.5 * bbox.h,
+    )
+    .clipped(frame.depth.width_px as f64, frame.depth.height_px as f64);
+    if !inner.is_valid() {
+        return None;
+    }
+    let mut depths: Vec<f32> = Vec::new();
+    for v in inner.y.floor() as u32..(inner.y + inner.h).ceil() as u32 {
+        for u in inner.x.floor() as u32..(inner.x + inner.w).ceil() as u32 {
+            depths.extend(frame.depth.get(u, v));
+        }
+    }
+    if depths.is_empty() {
+        return None;
+    }
+    let mid = depths.len() / 2;
+    depths.select_nth_unstable_by(mid, f32::total_cmp);
+    Some(depths[mid] as f64)
+}

@@ -1,0 +1,83 @@
+//! Every parameter of the [`super::Follower`], one block per stage.
+
+use footsteps_control::SupervisorParams;
+use footsteps_core::{Isometry3, Pose2};
+use footsteps_estimation::leader::LeaderTrackerParams;
+use footsteps_path::ReconstructorParams;
+use footsteps_vision::identify::IdentifierParams;
+use footsteps_vision::reid::KnnParams;
+
+/// Where the sensors sit on the robot (the calibration of the paper's §II).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SensorMounting {
+    /// The LIDAR in the robot frame. Default: 0.15 m ahead of the wheel axle.
+    pub robot_from_lidar: Pose2,
+    /// The camera's optical frame in the LIDAR frame, ^L T_C. Default: 5 cm ahead of
+    /// and 0.7 m above the scan plane, looking forward.
+    pub lidar_from_camera: Isometry3,
+    /// Height of a person's body centre above the LIDAR scan plane (m), used to place the
+    /// filter's leader prior in the image. Default 0.575 m (a 1.75 m person, LIDAR at 0.3 m).
+    pub body_centre_above_lidar_m: f64,
+}
+
+impl Default for SensorMounting {
+    fn default() -> Self {
+        Self {
+            robot_from_lidar: Pose2::new(0.15, 0.0, 0.0),
+            lidar_from_camera: Isometry3::forward_camera([0.05, 0.0, 0.7], 0.0),
+            body_centre_above_lidar_m: 0.575,
+        }
+    }
+}
+
+/// How the camera's people are told apart.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Recognition {
+    /// The paper's method: CNN embeddings and the online KNN, with the drift gate.
+    #[default]
+    Cnn,
+    /// Geometry only: the box whose LIDAR-frame position is nearest the filter's
+    /// prediction (the largest box during bootstrap). Cheap; for CPU-starved robots and
+    /// fast evaluations.
+    Geometric,
+}
+
+/// All parameters of the pipeline.
+#[derive(Debug, Clone, PartialEq)]
+pub struct FollowerParams {
+    /// Sensor mounting.
+    pub mounting: SensorMounting,
+    /// Clustering, fusion FSM, world filter.
+    pub tracker: LeaderTrackerParams,
+    /// Recorder, LOESS, resampling, spline.
+    pub path: ReconstructorParams,
+    /// Path follower, speed planner, safety supervisor.
+    pub control: SupervisorParams,
+    /// Leader identification in the image.
+    pub identifier: IdentifierParams,
+    /// The KNN recogniser.
+    pub knn: KnnParams,
+    /// CNN or geometric recognition.
+    pub recognition: Recognition,
+    /// Radius (px) of the vision gate around the filter's projected leader. Default 80.
+    pub prior_radius_px: f64,
+    /// Largest gap (m) between the camera's leader point and the filter's prediction for
+    /// the geometric recogniser to accept a box. Default 0.7 m.
+    pub geometric_gate_m: f64,
+}
+
+impl Default for FollowerParams {
+    fn default() -> Self {
+        Self {
+            mounting: SensorMounting::default(),
+            tracker: LeaderTrackerParams::default(),
+            path: ReconstructorParams::default(),
+            control: SupervisorParams::default(),
+            identifier: IdentifierParams::default(),
+            knn: KnnParams::default(),
+            recognition: Recognition::default(),
+            prior_radius_px: 80.0,
+            geometric_gate_m: 0.7,
+        }
+    }
+}

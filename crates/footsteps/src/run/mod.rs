@@ -1,0 +1,249 @@
+//! Runs the full pipeline in the simulator's loop and scores it against the ground truth.
+//!
+//! The simulator stands in for the robot, its sensors and the paper's OptiTrack: every
+//! sensor message goes into the [`Follower`], whose wheel command drives the simulated
+//! robot at the next physics step. The report compares what the robot did with what the
+//! leader did (the following error is the distance from the robot to the leader's true
+//! footsteps) and counts what the safety layer raised.
+
+mod score;
+mod vision_stack;
+
+pub use score::{ExpectedCheck, IdentityScore, RunReport, TimingStats};
+pub use vision_stack::{VisionStackError, build_identifier};
+
+use crate::follower::{
+    Follower, FollowerError, FollowerEvent, FollowerParams, FollowerState, Recognition,
+    SensorMounting,
+};
+use crate::report::error_stats::ErrorStats;
+use footsteps_control::{EventKind, MotionState};
+use footsteps_core::{Message, Point2, Twist};
+use footsteps_estimation::fusion::FusionState;
+use footsteps_sim::{Scenario, SimError, SimEvent, Simulator};
+use footsteps_vision::identify::LeaderIdentifier;
+use std::collections::BTreeMap;
+use thiserror::Error;
+
+/// Why a run could not be carried out (a bad message is not one: it is counted and skipped).
+#[derive(Debug, Error)]
+pub enum RunError {
+    /// The scenario could not be simulated.
+    #[error("simulator: {0}")]
+    Sim(#[from] SimError),
+    /// The follower could not be built.
+    #[error("follower: {0}")]
+    Follower(#[from] FollowerError),
+}
+
+/// Options of a pipeline run.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RunOptions {
+    /// The run's seed.
+    pub seed: u64,
+    /// Pipeline parameters; the sensor mounting is taken from the simulator.
+    pub params: FollowerParams,
+    /// Localise against the scenario's map (else dead-reckon from odometry).
+    pub use_map: bool,
+    /// Cell size of the occupancy grid rasterised from the map (m).
+    pub map_resolution_m: f64,
+    /// Record traces for figures (costs memory on long runs).
+    pub keep_traces: bool,
+}
+
+impl Default for RunOptions {
+    fn default() -> Self {
+        Self {
+            seed: 0,
+            params: FollowerParams::default(),
+            use_map: true,
+            map_resolution_m: 0.05,
+            keep_traces: true,
+        }
+    }
+}
+
+/// Time series of a run, for figures.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Traces {
+    /// The robot's true positions.
+    pub robot: Vec<Point2>,
+    /// The leader's true positions.
+    pub leader: Vec<Point2>,
+    /// Pedestrians' true positions, by name.
+    pub pedestrians: BTreeMap<String, Vec<Point2>>,
+    /// The leader measurements the fusion accepted, in ⟨W⟩ (the paper's stars).
+    pub leader_measured: Vec<Point2>,
+    /// The filtered leader positions.
+    pub leader_filtered: Vec<Point2>,
+    /// The reconstructed path at the end, sampled every 5 cm.
+    pub path: Vec<Point2>,
+    /// (time s, following error m) once the robot moves.
+    pub error_over_time: Vec<(f64, f64)>,
+}
+
+/// A finished run: the report and the traces.
+#[derive(Debug, Clone)]
+pub struct PipelineRun {
+    /// Scores.
+    pub report: RunReport,
+    /// Time series (empty unless `keep_traces`).
+    pub traces: Traces,
+}
+
+/// Runs `scenario` with the full pipeline in the loop. `identifier` is the CNN
+/// recogniser (`None`: geometric recognition); `progress` is called with the fraction done.
+pub fn run_pipeline(
+    scenario: &Scenario,
+    options: &RunOptions,
+    identifier: Option<LeaderIdentifier>,
+    mut progress: impl FnMut(f64),
+) -> Result<PipelineRun, RunError> {
+    let wall = std::time::Instant::now();
+    let mut sim = Simulator::new(scenario, options.seed)?;
+    let mut params = options.params.clone();
+    let mounts = sim.mounts().clone();
+    params.mounting = SensorMounting {
+        robot_from_lidar: mounts.robot_from_lidar,
+        lidar_from_camera: mounts.lidar_from_camera,
+        body_centre_above_lidar_m: params.mounting.body_centre_above_lidar_m,
+    };
+    if identifier.is_none() {
+        params.recognition = Recognition::Geometric;
+    }
+    let start = sim.truth();
+    let grid = if options.use_map {
+        Some(sim.map().to_occupancy_grid(options.map_resolution_m, 1.0)?)
+    } else {
+        None
+    };
+    let mut follower = Follower::new(params, start.robot, grid.as_ref(), identifier)?;
+
+    let mut score = score::Scorer::new(start.robot.position(), sim.expected_events().to_vec());
+    score.set_footprint_radius(scenario.robot.params.footprint.bounding_radius());
+    let mut traces = Traces::default();
+    let mut command = Twist::ZERO;
+    let duration = sim.duration_s().max(1e-9);
+    let mut last_progress = 0.0;
+    while !sim.is_finished() {
+        let out = sim.step(command);
+        for event in &out.events {
+            if let SimEvent::Collision { stamp, target, .. } = event {
+                score.collision(*stamp, format!("{target:?}"));
+            }
+        }
+        let mut camera_truth = out.camera_truth.iter();
+        for message in &out.messages {
+            if let Message::People(_) = message {
+                let _ = camera_truth.next();
+            }
+            let started = std::time::Instant::now();
+            let result = follower.handle(message);
+            score.timing(message, started.elapsed().as_secs_f64());
+            match result {
+                Ok(output) => {
+                    if let Some(twist) = output.command {
+                        command = twist;
+                    }
+                    for event in &output.events {
+                        score.event(event);
+                    }
+                    if let (Message::Scan(_), Some(update)) = (message, follower.last_update()) {
+                        if let Some(estimate) = &update.estimate {
+                            score.identity(estimate.position, &out.truth);
+                            if options.keep_traces {
+                                traces.leader_filtered.push(estimate.position);
+                            }
+                        }
+                        if options.keep_traces
+                            && let Some(m) = update.measurement_in_world
+                        {
+                            traces.leader_measured.push(m);
+                        }
+                    }
+                }
+                Err(error) => score.skipped(message, &error),
+            }
+        }
+        let t = out.stamp.as_secs_f64();
+        let robot = out.truth.robot.position();
+        score.step(
+            t,
+            robot,
+            out.truth.leader.pose.position(),
+            out.truth.robot_twist,
+            &out.truth,
+            sim.map(),
+        );
+        if options.keep_traces {
+            traces.robot.push(robot);
+            traces.leader.push(out.truth.leader.pose.position());
+            for p in &out.truth.pedestrians {
+                traces
+                    .pedestrians
+                    .entry(format!("person {}", p.id.0))
+                    .or_default()
+                    .push(p.pose.position());
+            }
+        }
+        let fraction = (t / duration).min(1.0);
+        if fraction - last_progress >= 0.01 {
+            progress(fraction);
+            last_progress = fraction;
+        }
+    }
+    progress(1.0);
+    // The leader's true footsteps, extended back to where the robot started: the robot
+    // first drives up to the spot where the leader stood at the bootstrap.
+    let mut footsteps = vec![start.robot.position()];
+    footsteps.extend(sim.leader_trajectory().iter().map(|p| p.pose.position()));
+    let errors = score.following_errors(
+        &footsteps,
+        options.keep_traces.then_some(&mut traces.error_over_time),
+    );
+    if options.keep_traces
+        && let Some(path) = follower.path()
+    {
+        traces.path = path
+            .sample(0.05)
+            .map(|s| s.into_iter().map(|p| Point2::new(p.x, p.y)).collect())
+            .unwrap_or_default();
+    }
+    let stats = follower.tracker().fusion_stats();
+    let fusion_seconds = [
+        FusionState::Bootstrap,
+        FusionState::Fused,
+        FusionState::LidarOnly,
+        FusionState::CameraOnly,
+        FusionState::Coasting,
+        FusionState::Lost,
+    ]
+    .into_iter()
+    .map(|s| (s.name().to_string(), stats.seconds_in(s)))
+    .collect();
+    let report = score.finish(
+        scenario.name.clone(),
+        options.seed,
+        sim.time().as_secs_f64(),
+        wall.elapsed().as_secs_f64(),
+        ErrorStats::from_errors(&errors),
+        fusion_seconds,
+        follower.path().map_or(0.0, |p| p.length()),
+    );
+    Ok(PipelineRun { report, traces })
+}
+
+/// Whether an event is the supervisor entering `state`.
+fn entered(event: &FollowerEvent, state: MotionState) -> bool {
+    matches!(event, FollowerEvent::Control(e) if matches!(e.kind, EventKind::State { to, .. } if to == state))
+}
+
+/// Whether an event is the alarm switching on.
+fn alarm_on(event: &FollowerEvent) -> bool {
+    matches!(event, FollowerEvent::Control(e) if e.kind == EventKind::AlarmOn)
+}
+
+/// Whether an event is the pipeline entering `state`.
+fn pipeline_entered(event: &FollowerEvent, state: FollowerState) -> bool {
+    matches!(event, FollowerEvent::State { to, .. } if *to == state)
+}

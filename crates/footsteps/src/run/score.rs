@@ -1,0 +1,403 @@
+//! Scoring a pipeline run against the simulator's ground truth.
+
+use super::{alarm_on, entered, pipeline_entered};
+use crate::follower::{FollowerError, FollowerEvent, FollowerState};
+use crate::report::error_stats::{ErrorStats, distance_to_polyline};
+use footsteps_control::MotionState;
+use footsteps_core::{Message, Point2, Timestamp, Twist};
+use footsteps_sim::{ExpectedEvent, ExpectedKind, GroundTruth, SimMap};
+use serde::Serialize;
+use std::collections::BTreeMap;
+
+/// How well the leader estimate stayed on the leader.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct IdentityScore {
+    /// Times the estimate moved from the leader onto a pedestrian (nearer a pedestrian
+    /// than 0.6 m and farther than 1 m from the leader).
+    pub switches: usize,
+    /// Scans with a leader estimate.
+    pub scans_with_estimate: usize,
+    /// Scans whose estimate sat on a pedestrian.
+    pub scans_on_pedestrian: usize,
+    /// RMS distance between the estimate and the true leader (m).
+    pub leader_error_rms_m: f64,
+}
+
+/// One scripted expectation of the scenario and whether the run met it.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct ExpectedCheck {
+    /// What the scenario expects.
+    pub kind: String,
+    /// Window start (s).
+    pub from_s: f64,
+    /// Window end (s).
+    pub to_s: f64,
+    /// Whether the run did what was expected.
+    pub met: bool,
+    /// What was observed.
+    pub observed: String,
+}
+
+/// Mean and 99th percentile of the pipeline's time per message (ms).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct TimingStats {
+    /// Messages timed.
+    pub count: usize,
+    /// Mean (ms).
+    pub mean_ms: f64,
+    /// 99th percentile (ms).
+    pub p99_ms: f64,
+}
+
+/// Everything a run is judged by. Keys are documented in docs/CLI.md.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct RunReport {
+    /// Scenario name.
+    pub scenario: String,
+    /// Seed.
+    pub seed: u64,
+    /// Simulated seconds.
+    pub simulated_s: f64,
+    /// Wall-clock seconds.
+    pub wall_s: f64,
+    /// RMS distance from the robot to the leader's footsteps once it moves (m).
+    pub error_rms_m: f64,
+    /// 95th percentile of that distance (m).
+    pub error_p95_m: f64,
+    /// Maximum of that distance (m).
+    pub error_max_m: f64,
+    /// Samples behind the error statistics.
+    pub error_samples: usize,
+    /// Leader-estimate identity score.
+    pub identity: IdentityScore,
+    /// Estimate switches from the leader to a pedestrian (= `identity.switches`).
+    pub identity_switches: usize,
+    /// Collisions of the robot with anything.
+    pub collisions: usize,
+    /// What the robot hit, with the time (s).
+    pub collision_targets: Vec<(f64, String)>,
+    /// Smallest gap between the robot's footprint and a wall or a person (m).
+    pub min_clearance_m: f64,
+    /// Seconds in each fusion state.
+    pub fusion_seconds: BTreeMap<String, f64>,
+    /// Seconds in each pipeline state.
+    pub state_seconds: BTreeMap<String, f64>,
+    /// Obstacle stops (entries into the blocked state).
+    pub stops: usize,
+    /// Alarms raised (the leader too far or lost).
+    pub alarms: usize,
+    /// Faults (entries into the fault state).
+    pub faults: usize,
+    /// Times the leader came back to camera+LIDAR fusion after a LIDAR-only stretch.
+    pub recoveries_after_lidar_only: usize,
+    /// Whether the leader was tracked (fused) again after every LIDAR-only stretch.
+    pub leader_recovered: bool,
+    /// Messages the follower refused, by kind.
+    pub skipped_messages: BTreeMap<String, usize>,
+    /// The scenario's expectations and the outcome.
+    pub expected: Vec<ExpectedCheck>,
+    /// Length of the reconstructed path (m).
+    pub path_length_m: f64,
+    /// Pipeline time per message kind.
+    pub timing: BTreeMap<String, TimingStats>,
+}
+
+/// Accumulates the scores during a run.
+pub(super) struct Scorer {
+    robot_start: Point2,
+    expected: Vec<ExpectedEvent>,
+    moving: bool,
+    samples: Vec<(f64, Point2)>,
+    collisions: Vec<(f64, String)>,
+    min_clearance: f64,
+    footprint_radius: Option<f64>,
+    identity_on_pedestrian: bool,
+    identity: IdentityScore,
+    leader_sq_sum: f64,
+    stops: Vec<f64>,
+    alarms: Vec<f64>,
+    faults: Vec<f64>,
+    lidar_only_open: bool,
+    lidar_only_periods: usize,
+    recoveries: usize,
+    state: FollowerState,
+    state_since: f64,
+    state_seconds: BTreeMap<String, f64>,
+    skipped: BTreeMap<String, usize>,
+    timings: BTreeMap<String, Vec<f64>>,
+    last_t: f64,
+}
+
+fn kind_name(message: &Message) -> &'static str {
+    match message {
+        Message::Scan(_) => "scan",
+        Message::Odometry(_) => "odometry",
+        Message::Camera(_) => "camera",
+        Message::People(_) => "people",
+    }
+}
+
+impl Scorer {
+    pub(super) fn new(robot_start: Point2, expected: Vec<ExpectedEvent>) -> Self {
+        Self {
+            robot_start,
+            expected,
+            moving: false,
+            samples: Vec::new(),
+            collisions: Vec::new(),
+            min_clearance: f64::INFINITY,
+            footprint_radius: None,
+            identity_on_pedestrian: false,
+            identity: IdentityScore {
+                switches: 0,
+                scans_with_estimate: 0,
+                scans_on_pedestrian: 0,
+                leader_error_rms_m: 0.0,
+            },
+            leader_sq_sum: 0.0,
+            stops: Vec::new(),
+            alarms: Vec::new(),
+            faults: Vec::new(),
+            lidar_only_open: false,
+            lidar_only_periods: 0,
+            recoveries: 0,
+            state: FollowerState::Bootstrap,
+            state_since: 0.0,
+            state_seconds: BTreeMap::new(),
+            skipped: BTreeMap::new(),
+            timings: BTreeMap::new(),
+            last_t: 0.0,
+        }
+    }
+
+    pub(super) fn set_footprint_radius(&mut self, radius_m: f64) {
+        self.footprint_radius = Some(radius_m);
+    }
+
+    pub(super) fn collision(&mut self, stamp: Timestamp, target: String) {
+        self.collisions.push((stamp.as_secs_f64(), target));
+    }
+
+    pub(super) fn timing(&mut self, message: &Message, seconds: f64) {
+        self.timings
+            .entry(kind_name(message).to_string())
+            .or_default()
+            .push(seconds * 1e3);
+    }
+
+    pub(super) fn skipped(&mut self, message: &Message, error: &FollowerError) {
+        tracing::debug!("skipped a {} message: {error}", kind_name(message));
+        *self
+            .skipped
+            .entry(kind_name(message).to_string())
+            .or_default() += 1;
+    }
+
+    pub(super) fn event(&mut self, event: &FollowerEvent) {
+        let t = self.last_t;
+        if entered(event, MotionState::Blocked) {
+            self.stops.push(t);
+        }
+        if alarm_on(event) {
+            self.alarms.push(t);
+        }
+        if pipeline_entered(event, FollowerState::Fault) {
+            self.faults.push(t);
+        }
+        if let FollowerEvent::Fusion { from, to, .. } = event {
+            use footsteps_estimation::fusion::FusionState::{Fused, LidarOnly};
+            if *to == LidarOnly && !self.lidar_only_open {
+                self.lidar_only_open = true;
+                self.lidar_only_periods += 1;
+            }
+            if *to == Fused && self.lidar_only_open {
+                self.lidar_only_open = false;
+                self.recoveries += 1;
+            }
+            let _ = from;
+        }
+        if let FollowerEvent::State { stamp, to, .. } = event {
+            let now = stamp.as_secs_f64();
+            *self
+                .state_seconds
+                .entry(self.state.name().to_string())
+                .or_default() += now - self.state_since;
+            self.state = *to;
+            self.state_since = now;
+        }
+    }
+
+    pub(super) fn identity(&mut self, estimate: Point2, truth: &GroundTruth) {
+        let to_leader = estimate.distance(truth.leader.pose.position());
+        let to_pedestrian = truth
+            .pedestrians
+            .iter()
+            .map(|p| estimate.distance(p.pose.position()))
+            .fold(f64::INFINITY, f64::min);
+        self.identity.scans_with_estimate += 1;
+        self.leader_sq_sum += to_leader * to_leader;
+        let on_pedestrian = to_pedestrian < 0.6 && to_leader > 1.0;
+        if on_pedestrian {
+            self.identity.scans_on_pedestrian += 1;
+            if !self.identity_on_pedestrian {
+                self.identity.switches += 1;
+            }
+        }
+        self.identity_on_pedestrian = on_pedestrian;
+    }
+
+    pub(super) fn step(
+        &mut self,
+        t: f64,
+        robot: Point2,
+        _leader: Point2,
+        twist: Twist,
+        truth: &GroundTruth,
+        map: &SimMap,
+    ) {
+        self.last_t = t;
+        if !self.moving && (robot.distance(self.robot_start) > 0.05 || twist.v.abs() > 0.05) {
+            self.moving = true;
+        }
+        if self.moving {
+            self.samples.push((t, robot));
+        }
+        let radius = self.footprint_radius.unwrap_or(0.0);
+        let walls = map.distance_to_walls(robot) - radius;
+        let people = std::iter::once(&truth.leader)
+            .chain(&truth.pedestrians)
+            .map(|p| robot.distance(p.body) - p.body_radius_m - radius)
+            .fold(f64::INFINITY, f64::min);
+        self.min_clearance = self.min_clearance.min(walls).min(people);
+    }
+
+    pub(super) fn following_errors(
+        &self,
+        footsteps: &[Point2],
+        mut over_time: Option<&mut Vec<(f64, f64)>>,
+    ) -> Vec<f64> {
+        let mut hint = 0;
+        self.samples
+            .iter()
+            .map(|&(t, p)| {
+                let e = distance_to_polyline(p, footsteps, &mut hint);
+                if let Some(series) = over_time.as_deref_mut() {
+                    series.push((t, e));
+                }
+                e
+            })
+            .collect()
+    }
+
+    #[allow(clippy::too_many_arguments)]
+    pub(super) fn finish(
+        mut self,
+        scenario: String,
+        seed: u64,
+        simulated_s: f64,
+        wall_s: f64,
+        error: ErrorStats,
+        fusion_seconds: BTreeMap<String, f64>,
+        path_length_m: f64,
+    ) -> RunReport {
+        *self
+            .state_seconds
+            .entry(self.state.name().to_string())
+            .or_default() += simulated_s - self.state_since;
+        if self.identity.scans_with_estimate > 0 {
+            self.identity.leader_error_rms_m =
+                (self.leader_sq_sum / self.identity.scans_with_estimate as f64).sqrt();
+        }
+        let expected = self.expected.iter().map(|e| self.check(e)).collect();
+        let timing = self
+            .timings
+            .iter()
+            .map(|(kind, ms)| {
+                let mut sorted = ms.clone();
+                sorted.sort_by(f64::total_cmp);
+                let p99 = sorted
+                    [((0.99 * sorted.len() as f64).ceil() as usize).clamp(1, sorted.len()) - 1];
+                let mean = ms.iter().sum::<f64>() / ms.len() as f64;
+                (
+                    kind.clone(),
+                    TimingStats {
+                        count: ms.len(),
+                        mean_ms: mean,
+                        p99_ms: p99,
+                    },
+                )
+            })
+            .collect();
+        RunReport {
+            scenario,
+            seed,
+            simulated_s,
+            wall_s,
+            error_rms_m: error.rms_m,
+            error_p95_m: error.p95_m,
+            error_max_m: error.max_m,
+            error_samples: error.samples,
+            identity_switches: self.identity.switches,
+            identity: self.identity,
+            collisions: self.collisions.len(),
+            collision_targets: self.collisions.clone(),
+            min_clearance_m: self.min_clearance,
+            fusion_seconds,
+            state_seconds: self.state_seconds.clone(),
+            stops: self.stops.len(),
+            alarms: self.alarms.len(),
+            faults: self.faults.len(),
+            recoveries_after_lidar_only: self.recoveries,
+            leader_recovered: !self.lidar_only_open,
+            skipped_messages: self.skipped.clone(),
+            expected,
+            path_length_m,
+            timing,
+        }
+    }
+
+    fn check(&self, e: &ExpectedEvent) -> ExpectedCheck {
+        let within = |times: &[f64], slack: f64| {
+            times
+                .iter()
+                .any(|&t| t >= e.from_s - slack && t <= e.to_s + slack)
+        };
+        let (met, observed) = match e.kind {
+            ExpectedKind::ObstacleBlocksPath => (
+                within(&self.stops, 1.0),
+                format!("obstacle stops at {:?} s", rounded(&self.stops)),
+            ),
+            ExpectedKind::LeaderTooFar => (
+                within(&self.alarms, 1.0),
+                format!("alarms at {:?} s", rounded(&self.alarms)),
+            ),
+            ExpectedKind::LeaderLeavesCameraView => (
+                self.lidar_only_periods > 0 && !self.lidar_only_open,
+                format!(
+                    "{} LIDAR-only stretches, {} recoveries",
+                    self.lidar_only_periods, self.recoveries
+                ),
+            ),
+            ExpectedKind::LeaderStopsLong => (
+                self.collisions.is_empty() && self.faults.is_empty(),
+                format!("{} faults while waiting", self.faults.len()),
+            ),
+            ExpectedKind::PartialOcclusion | ExpectedKind::Crossing => (
+                self.identity.switches == 0,
+                format!("{} identity switches", self.identity.switches),
+            ),
+            ExpectedKind::TeachAndRepeat => (self.collisions.is_empty(), "taught".to_string()),
+        };
+        ExpectedCheck {
+            kind: format!("{:?}", e.kind),
+            from_s: e.from_s,
+            to_s: e.to_s,
+            met,
+            observed,
+        }
+    }
+}
+
+fn rounded(times: &[f64]) -> Vec<f64> {
+    times.iter().map(|t| (t * 10.0).round() / 10.0).collect()
+}

@@ -1,0 +1,50 @@
+//! Building the CNN recogniser: the embedder, the gallery of other people and the KNN.
+
+use footsteps_vision::embed::{AppearanceEmbedder, MobileNetEmbedder};
+use footsteps_vision::identify::{IdentifierParams, LeaderIdentifier};
+use footsteps_vision::reid::{Gallery, KnnParams, KnnRecogniser};
+use std::path::Path;
+use thiserror::Error;
+
+/// Why the CNN recogniser could not be built.
+#[derive(Debug, Error)]
+pub enum VisionStackError {
+    /// The embedder model is missing or broken.
+    #[error("embedder: {0}")]
+    Embedder(#[from] footsteps_vision::embed::EmbedError),
+    /// The gallery folder could not be read or embedded.
+    #[error("gallery {dir}: {source}")]
+    Gallery {
+        /// The folder.
+        dir: String,
+        /// Why.
+        source: footsteps_vision::reid::GalleryError,
+    },
+    /// The recogniser refused its parameters or gallery.
+    #[error("recogniser: {0}")]
+    Reid(#[from] footsteps_vision::reid::ReidError),
+    /// The identifier refused its parameters.
+    #[error("identifier: {0}")]
+    Identify(#[from] footsteps_vision::identify::IdentifyError),
+}
+
+/// The paper's recogniser: MobileNetV2 embeddings, a KNN with the gallery's people as
+/// negatives, and the identification state machine. Loads the model once.
+pub fn build_identifier(
+    gallery_dir: &Path,
+    identifier: IdentifierParams,
+    knn: KnnParams,
+) -> Result<LeaderIdentifier, VisionStackError> {
+    let mut embedder = MobileNetEmbedder::new(8)?;
+    let gallery = Gallery::from_dir(gallery_dir, &mut embedder as &mut dyn AppearanceEmbedder)
+        .map_err(|source| VisionStackError::Gallery {
+            dir: gallery_dir.display().to_string(),
+            source,
+        })?;
+    let recogniser = KnnRecogniser::new(knn, gallery)?;
+    Ok(LeaderIdentifier::new(
+        identifier,
+        recogniser,
+        Box::new(embedder),
+    )?)
+}
