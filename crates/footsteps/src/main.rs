@@ -16,6 +16,8 @@ struct Cli {
 enum Command {
     /// The paper's hallway experiment with the whole pipeline in the loop: report + figures.
     Demo(cli::demo::DemoArgs),
+    /// Every shipped scenario over N seeds: a Markdown and JSON table of the scores.
+    Eval(cli::eval::EvalArgs),
     /// Run a simulated scenario with a chosen driver and write its log and figures.
     Sim(cli::sim::SimArgs),
     /// Path reconstruction tools (G1 clothoid, G2 spline, LOESS), JSON on stdout.
@@ -42,6 +44,7 @@ fn main() -> anyhow::Result<()> {
         .init();
     match Cli::parse().command {
         Command::Demo(args) => cli::demo::run(args),
+        Command::Eval(args) => cli::eval::run(args),
         Command::Sim(args) => cli::sim::run(args),
         Command::Path(command) => cli::path::run(command),
         Command::Repeat(args) => cli::repeat::run(args),

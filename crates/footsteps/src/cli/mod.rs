@@ -2,6 +2,7 @@
 
 pub mod demo;
 pub mod detect;
+pub mod eval;
 pub mod identify;
 pub mod path;
 pub mod reid;

@@ -1,0 +1,231 @@
+//! `footsteps eval`: every shipped scenario over N seeds, as a Markdown and a JSON table.
+
+use super::demo::{load_identifier, progress_bar, repo_root};
+use anyhow::Context;
+use footsteps::run::{RunOptions, RunReport, run_pipeline};
+use footsteps_sim::Scenario;
+use serde::Serialize;
+use std::fmt::Write as _;
+use std::path::PathBuf;
+
+/// Arguments of `footsteps eval`.
+#[derive(Debug, clap::Args)]
+pub struct EvalArgs {
+    /// Scenario files (default: every `scenarios/*.toml`).
+    pub scenarios: Vec<PathBuf>,
+    /// Seeds per scenario (1, 2, … N).
+    #[arg(long, default_value_t = 20)]
+    pub seeds: u64,
+    /// Tell people apart by geometry only, without the CNN (much faster).
+    #[arg(long)]
+    pub no_cnn: bool,
+    /// Write the Markdown table here.
+    #[arg(long, default_value = "out/eval/EVALUATION.md")]
+    pub markdown: PathBuf,
+    /// Write the JSON report here.
+    #[arg(long, default_value = "out/eval/evaluation.json")]
+    pub json_out: PathBuf,
+    /// Print the report as one JSON object on stdout.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// One scenario's results over all seeds.
+#[derive(Debug, Clone, Serialize)]
+pub struct ScenarioSummary {
+    /// Scenario name.
+    pub scenario: String,
+    /// Runs.
+    pub runs: usize,
+    /// Largest per-run RMS following error (m).
+    pub error_rms_m: f64,
+    /// Largest per-run 95th percentile (m).
+    pub error_p95_m: f64,
+    /// Largest per-run maximum (m).
+    pub error_max_m: f64,
+    /// Identity switches, all runs.
+    pub identity_switches: usize,
+    /// Collisions, all runs.
+    pub collisions: usize,
+    /// Smallest clearance over all runs (m).
+    pub min_clearance_m: f64,
+    /// Alarms, all runs.
+    pub alarms: usize,
+    /// Obstacle stops, all runs.
+    pub stops: usize,
+    /// Faults, all runs.
+    pub faults: usize,
+    /// Runs in which the leader was fused again after every LIDAR-only stretch.
+    pub leader_recovered_runs: usize,
+    /// Scripted expectations met / checked.
+    pub expectations_met: usize,
+    /// Scripted expectations checked.
+    pub expectations: usize,
+}
+
+/// The whole evaluation.
+#[derive(Debug, Clone, Serialize)]
+pub struct Evaluation {
+    /// The command line that made it.
+    pub command: String,
+    /// Recognition used.
+    pub recognition: String,
+    /// Per scenario.
+    pub scenarios: Vec<ScenarioSummary>,
+    /// Every run.
+    pub runs: Vec<RunReport>,
+}
+
+/// Runs `footsteps eval`.
+pub fn run(args: EvalArgs) -> anyhow::Result<()> {
+    let files = if args.scenarios.is_empty() {
+        shipped_scenarios()?
+    } else {
+        args.scenarios.clone()
+    };
+    let mut runs = Vec::new();
+    let mut summaries = Vec::new();
+    let bar = progress_bar(!args.json);
+    if let Some(bar) = &bar {
+        bar.set_length(files.len() as u64 * args.seeds);
+    }
+    for file in &files {
+        let scenario =
+            Scenario::load(file).with_context(|| format!("loading {}", file.display()))?;
+        let mut scenario_runs = Vec::new();
+        for seed in 1..=args.seeds {
+            let identifier = if args.no_cnn {
+                None
+            } else {
+                Some(load_identifier(true)?)
+            };
+            let options = RunOptions {
+                seed,
+                keep_traces: false,
+                ..RunOptions::default()
+            };
+            let run = run_pipeline(&scenario, &options, identifier, |_| {})
+                .with_context(|| format!("{} seed {seed}", scenario.name))?;
+            scenario_runs.push(run.report);
+            if let Some(bar) = &bar {
+                bar.inc(1);
+            }
+        }
+        summaries.push(summarise(&scenario.name, &scenario_runs));
+        runs.extend(scenario_runs);
+    }
+    if let Some(bar) = bar {
+        bar.finish_and_clear();
+    }
+    let command = format!(
+        "footsteps eval --seeds {}{}",
+        args.seeds,
+        if args.no_cnn { " --no-cnn" } else { "" }
+    );
+    let evaluation = Evaluation {
+        command,
+        recognition: if args.no_cnn {
+            "geometric".into()
+        } else {
+            "cnn".into()
+        },
+        scenarios: summaries,
+        runs,
+    };
+    for path in [&args.markdown, &args.json_out] {
+        if let Some(dir) = path.parent() {
+            std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
+        }
+    }
+    let markdown = to_markdown(&evaluation);
+    std::fs::write(&args.markdown, &markdown)
+        .with_context(|| format!("writing {}", args.markdown.display()))?;
+    std::fs::write(&args.json_out, serde_json::to_string_pretty(&evaluation)?)
+        .with_context(|| format!("writing {}", args.json_out.display()))?;
+    if args.json {
+        println!("{}", serde_json::to_string(&evaluation)?);
+    } else {
+        print!("{markdown}");
+    }
+    Ok(())
+}
+
+fn shipped_scenarios() -> anyhow::Result<Vec<PathBuf>> {
+    let dir = repo_root().join("scenarios");
+    let mut files: Vec<PathBuf> = std::fs::read_dir(&dir)
+        .with_context(|| format!("reading {}", dir.display()))?
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| p.extension().is_some_and(|e| e == "toml"))
+        .collect();
+    files.sort();
+    anyhow::ensure!(!files.is_empty(), "no scenario files in {}", dir.display());
+    Ok(files)
+}
+
+fn summarise(name: &str, runs: &[RunReport]) -> ScenarioSummary {
+    let max = |f: fn(&RunReport) -> f64| runs.iter().map(f).fold(0.0, f64::max);
+    ScenarioSummary {
+        scenario: name.to_string(),
+        runs: runs.len(),
+        error_rms_m: max(|r| r.error_rms_m),
+        error_p95_m: max(|r| r.error_p95_m),
+        error_max_m: max(|r| r.error_max_m),
+        identity_switches: runs.iter().map(|r| r.identity_switches).sum(),
+        collisions: runs.iter().map(|r| r.collisions).sum(),
+        min_clearance_m: runs
+            .iter()
+            .map(|r| r.min_clearance_m)
+            .fold(f64::INFINITY, f64::min),
+        alarms: runs.iter().map(|r| r.alarms).sum(),
+        stops: runs.iter().map(|r| r.stops).sum(),
+        faults: runs.iter().map(|r| r.faults).sum(),
+        leader_recovered_runs: runs.iter().filter(|r| r.leader_recovered).count(),
+        expectations_met: runs
+            .iter()
+            .map(|r| r.expected.iter().filter(|e| e.met).count())
+            .sum(),
+        expectations: runs.iter().map(|r| r.expected.len()).sum(),
+    }
+}
+
+fn to_markdown(e: &Evaluation) -> String {
+    let mut s = String::new();
+    let _ = writeln!(
+        s,
+        "| scenario | runs | RMS (m) | p95 (m) | max (m) | id switches | collisions | min clearance (m) | stops | alarms | faults | recovered | expectations met |"
+    );
+    let _ = writeln!(
+        s,
+        "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |"
+    );
+    for r in &e.scenarios {
+        let _ = writeln!(
+            s,
+            "| {} | {} | {:.3} | {:.3} | {:.3} | {} | {} | {:.2} | {} | {} | {} | {}/{} | {}/{} |",
+            r.scenario,
+            r.runs,
+            r.error_rms_m,
+            r.error_p95_m,
+            r.error_max_m,
+            r.identity_switches,
+            r.collisions,
+            r.min_clearance_m,
+            r.stops,
+            r.alarms,
+            r.faults,
+            r.leader_recovered_runs,
+            r.runs,
+            r.expectations_met,
+            r.expectations
+        );
+    }
+    let runs: usize = e.scenarios.iter().map(|r| r.runs).sum();
+    let collisions: usize = e.scenarios.iter().map(|r| r.collisions).sum();
+    let switches: usize = e.scenarios.iter().map(|r| r.identity_switches).sum();
+    let _ = writeln!(
+        s,
+        "\nTotals: {runs} runs, {collisions} collisions, {switches} identity switches. Error columns are the worst run per scenario. Made with `{}` (recognition: {}).",
+        e.command, e.recognition
+    );
+    s
+}
