@@ -33,6 +33,19 @@ impl Footprint {
         }
     }
 
+    /// The footprint grown by `margin_m` on every side.
+    pub fn inflated(&self, margin_m: f64) -> Footprint {
+        match *self {
+            Footprint::Circle { radius_m } => Footprint::Circle {
+                radius_m: radius_m + margin_m,
+            },
+            Footprint::Rectangle { length_m, width_m } => Footprint::Rectangle {
+                length_m: length_m + 2.0 * margin_m,
+                width_m: width_m + 2.0 * margin_m,
+            },
+        }
+    }
+
     /// Whether the footprint at `world_from_robot` overlaps a segment.
     pub fn hits_segment(&self, world_from_robot: Pose2, segment: &Segment) -> bool {
         match *self {

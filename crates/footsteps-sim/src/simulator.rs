@@ -193,6 +193,10 @@ pub struct Simulator {
     scratch_circles: Vec<Circle>,
 }
 
+/// How far (m) the robot must get from a wall or obstacle before touching it again counts
+/// as a new collision.
+const CONTACT_MARGIN_M: f64 = 0.02;
+
 /// RNG stream numbers, fixed so that adding a sensor never changes another's noise.
 const STREAM_LIDAR: u64 = 1;
 const STREAM_CAMERA: u64 = 2;
@@ -362,21 +366,25 @@ impl Simulator {
         // The robot moves unless a bumper stops it.
         let twist = self.robot.realised_twist(command, self.dt);
         let candidate = self.robot.predicted_pose(twist, self.dt);
-        let mut touching = self.static_contacts(candidate);
+        let fp = self.robot.params.footprint;
+        let mut touching = self.static_contacts(candidate, fp);
         let blocked = !touching.is_empty()
             && self.robot.params.stop_on_collision
-            && self.static_contacts(self.robot.pose).is_empty();
+            && self.static_contacts(self.robot.pose, fp).is_empty();
         if blocked {
             self.robot.twist = Twist::ZERO;
         } else {
             self.robot.pose = candidate;
             self.robot.twist = twist;
         }
+        // A contact lasts until the robot is clearly away from it, so that a robot pushing
+        // against a wall reports one collision, not one per bounce.
+        let lingering = self.static_contacts(self.robot.pose, fp.inflated(CONTACT_MARGIN_M));
+        touching.extend(lingering.into_iter().filter(|c| self.contacts.contains(c)));
         self.odometry.integrate(self.robot.twist, self.dt);
         self.time = now;
 
         let truth = self.truth();
-        let fp = self.robot.params.footprint;
         for p in std::iter::once(&truth.leader).chain(truth.pedestrians.iter()) {
             if fp.hits_circle(self.robot.pose, &Circle::new(p.body, p.body_radius_m)) {
                 touching.insert(CollisionTarget::Person(p.id));
@@ -447,10 +455,9 @@ impl Simulator {
         }
     }
 
-    /// Static things (walls, active obstacles) the footprint at `pose` touches.
-    fn static_contacts(&self, pose: Pose2) -> BTreeSet<CollisionTarget> {
+    /// Static things (walls, active obstacles) the footprint `fp` at `pose` touches.
+    fn static_contacts(&self, pose: Pose2, fp: Footprint) -> BTreeSet<CollisionTarget> {
         let mut out = BTreeSet::new();
-        let fp = self.robot.params.footprint;
         let map = &self.scenario.map;
         let hit_wall = match fp {
             Footprint::Circle { radius_m } => map
