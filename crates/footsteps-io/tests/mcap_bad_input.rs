@@ -200,3 +200,12 @@ fn a_topic_cannot_change_type_while_writing() {
         1
     );
 }
+
+#[test]
+fn fuzz_regression_chunk_record_overrun_is_an_error() {
+    // Found by the smoke fuzzer: a record inside an uncompressed chunk whose length runs
+    // past the chunk made the `mcap` crate's reader slice out of bounds.
+    let err =
+        McapReader::open(testdata("fuzz_regressions/mcap_chunk_record_overrun.mcap")).unwrap_err();
+    assert!(matches!(err, McapLogError::Format { .. }), "{err}");
+}

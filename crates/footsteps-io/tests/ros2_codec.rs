@@ -276,3 +276,22 @@ proptest! {
         }
     }
 }
+
+#[test]
+fn fuzz_regression_huge_image_header_does_not_allocate() {
+    // Found by the smoke fuzzer: a 32FC1 header claiming 2^31 pixels over 16 bytes of
+    // data made `to_depth` reserve 8 GiB before checking the size.
+    let img = Image {
+        width: 1 << 16,
+        height: 1 << 15,
+        step: 1 << 18,
+        encoding: "32FC1".into(),
+        data: vec![0; 16],
+        ..Image::default()
+    };
+    let err = img.to_depth().unwrap_err().to_string();
+    assert!(err.contains("16 bytes"), "{err}");
+    let mut mono = img.clone();
+    mono.encoding = "mono8".into();
+    assert!(mono.to_rgb().is_err());
+}

@@ -8,6 +8,7 @@
 //! says how to decompress them with the `mcap` CLI.
 
 mod error;
+mod framing;
 mod reader;
 mod recorder;
 mod writer;

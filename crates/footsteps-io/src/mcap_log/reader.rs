@@ -141,6 +141,10 @@ impl McapReader {
 
     /// Reads an MCAP held in memory; `path` names it in errors.
     pub fn from_bytes(path: PathBuf, bytes: &[u8]) -> Result<Self, McapLogError> {
+        super::framing::check(bytes).map_err(|reason| McapLogError::Format {
+            path: path.clone(),
+            reason,
+        })?;
         let stream =
             mcap::MessageStream::new(bytes).map_err(|e| McapLogError::from_mcap(&path, e))?;
         let mut channels: BTreeMap<u16, ChannelInfo> = BTreeMap::new();

@@ -442,39 +442,27 @@ impl Image {
     /// The depth image in metres (`32FC1` in m, or `16UC1` in mm, 0 = no data).
     pub fn to_depth(&self) -> Result<DepthImage, Ros2Error> {
         let big = self.is_bigendian != 0;
-        let mut depth_m = Vec::with_capacity(self.width as usize * self.height as usize);
-        match self.encoding.as_str() {
-            "32FC1" => {
-                self.check_layout(4)?;
-                for y in 0..self.height {
-                    for p in self.row(y, 4).chunks_exact(4) {
-                        let b = [p[0], p[1], p[2], p[3]];
-                        depth_m.push(if big {
-                            f32::from_be_bytes(b)
-                        } else {
-                            f32::from_le_bytes(b)
-                        });
-                    }
-                }
-            }
-            "16UC1" | "mono16" => {
-                self.check_layout(2)?;
-                for y in 0..self.height {
-                    for p in self.row(y, 2).chunks_exact(2) {
-                        let mm = if big {
-                            u16::from_be_bytes([p[0], p[1]])
-                        } else {
-                            u16::from_le_bytes([p[0], p[1]])
-                        };
-                        depth_m.push(mm as f32 * 1e-3);
-                    }
-                }
-            }
+        let bpp = match self.encoding.as_str() {
+            "32FC1" => 4,
+            "16UC1" | "mono16" => 2,
             other => {
                 return Err(invalid::<Image>(
                     "encoding",
                     format!("`{other}` is not a depth encoding (32FC1, 16UC1)"),
                 ));
+            }
+        };
+        // Checked before allocating: the header's sizes are untrusted until data backs them.
+        self.check_layout(bpp)?;
+        let mut depth_m = Vec::with_capacity(self.width as usize * self.height as usize);
+        for y in 0..self.height {
+            for p in self.row(y, bpp).chunks_exact(bpp) {
+                depth_m.push(match (bpp, big) {
+                    (4, false) => f32::from_le_bytes([p[0], p[1], p[2], p[3]]),
+                    (4, true) => f32::from_be_bytes([p[0], p[1], p[2], p[3]]),
+                    (_, false) => u16::from_le_bytes([p[0], p[1]]) as f32 * 1e-3,
+                    (_, true) => u16::from_be_bytes([p[0], p[1]]) as f32 * 1e-3,
+                });
             }
         }
         Ok(DepthImage {
