@@ -1,0 +1,235 @@
+//! `footsteps repeat PATH_FILE --scenario SCENARIO`: teach and repeat in the simulator.
+//! Drives a stored path (footsteps-path's JSON format) from its start without a leader,
+//! under the same safety supervisor as following, and prints a JSON summary.
+//!
+//! With `--teach`, the path is first recorded: the robot follows the scenario's leader on a
+//! clothoid spline through the leader's true walking poses, and the path is saved to
+//! PATH_FILE; then it is repeated with the leader gone.
+
+use anyhow::{Context, bail};
+use footsteps_control::{
+    ControlInput, DriveMode, Event, FrenetPath, FrenetState, MotionState, StartTolerance,
+    Supervisor, SupervisorParams, check_start,
+};
+use footsteps_core::{Frame, Message, Point2, Pose2, Timestamp, Twist};
+use footsteps_path::{ClothoidPath, PathFile, PathMetadata, SplineEnds, SplineParams, fit_spline};
+use footsteps_sim::{Scenario, SimEvent, Simulator};
+use serde::Serialize;
+use std::path::PathBuf;
+
+/// Control runs every this many physics ticks (2 × 10 ms: 50 Hz).
+const TICKS_PER_CONTROL: u64 = 2;
+/// Spacing (m) of the leader waypoints when teaching.
+const TEACH_SPACING_M: f64 = 0.2;
+
+/// Arguments of `footsteps repeat`.
+#[derive(Debug, clap::Args)]
+pub struct RepeatArgs {
+    /// The stored path (JSON, footsteps-path format); written first with `--teach`.
+    pub path_file: PathBuf,
+    /// Scenario TOML giving the map, the robot's start and the obstacles.
+    #[arg(long)]
+    pub scenario: PathBuf,
+    /// First follow the scenario's leader and save its path to PATH_FILE.
+    #[arg(long)]
+    pub teach: bool,
+    /// Place the simulated robot at the path's start (as an operator would) instead of
+    /// the scenario's robot start.
+    #[arg(long)]
+    pub place_at_start: bool,
+    /// Largest distance (m) from the robot to the path's start.
+    #[arg(long, default_value_t = 0.5)]
+    pub max_start_distance: f64,
+    /// Largest heading difference (rad) from the path's start heading.
+    #[arg(long, default_value_t = 0.5)]
+    pub max_start_heading: f64,
+    /// Simulated time limit of the repeat (s); default: the path's length at 0.3 m/s + 20 s.
+    #[arg(long)]
+    pub duration: Option<f64>,
+    /// Seed of the run (default: the scenario's).
+    #[arg(long)]
+    pub seed: Option<u64>,
+}
+
+/// The JSON summary of a repeat.
+#[derive(Debug, Serialize)]
+pub struct RepeatSummary {
+    /// The path file driven.
+    pub path_file: String,
+    /// Its length (m).
+    pub path_length_m: f64,
+    /// Whether the robot reached the end of the path.
+    pub arrived: bool,
+    /// Simulated seconds driven.
+    pub time_s: f64,
+    /// RMS distance of the robot from the path (m).
+    pub deviation_rms_m: f64,
+    /// Largest distance of the robot from the path (m).
+    pub deviation_max_m: f64,
+    /// Distance from the robot's final position to the path's end (m).
+    pub final_distance_to_end_m: f64,
+    /// Collisions the simulator reported.
+    pub collisions: usize,
+    /// The supervisor's events.
+    pub events: Vec<Event>,
+}
+
+/// Runs `footsteps repeat`.
+pub fn run(args: RepeatArgs) -> anyhow::Result<()> {
+    let summary = repeat(&args)?;
+    println!("{}", serde_json::to_string_pretty(&summary)?);
+    if !summary.arrived {
+        bail!("the robot did not reach the end of the path (see the events above)");
+    }
+    Ok(())
+}
+
+/// Teaches (optionally) and repeats, returning the summary.
+pub fn repeat(args: &RepeatArgs) -> anyhow::Result<RepeatSummary> {
+    let mut scenario = Scenario::load(&args.scenario)?;
+    // The controller uses neither the camera nor the appearance crops.
+    scenario.sensors.camera.enabled = false;
+    let seed = args.seed.unwrap_or(scenario.seed);
+    if args.teach {
+        let path = teach(&scenario, seed)?;
+        let metadata = PathMetadata {
+            frame: Frame::World,
+            recorded_at: Timestamp::ZERO,
+            map_id: Some(scenario.map.name().to_string()),
+        };
+        PathFile { metadata, path }
+            .save(&args.path_file)
+            .with_context(|| format!("saving the taught path to {}", args.path_file.display()))?;
+    }
+    let file = PathFile::load(&args.path_file)?;
+    let path = file.path;
+    if args.place_at_start {
+        scenario.robot.start = FrenetPath::pose_at(&path, 0.0);
+    }
+    let tolerance = StartTolerance {
+        max_distance_m: args.max_start_distance,
+        max_heading_error_rad: args.max_start_heading,
+    };
+    check_start(&path, scenario.robot.start, &tolerance).with_context(|| {
+        format!(
+            "cannot repeat {} from the robot start of {} (use --place-at-start to put it there)",
+            args.path_file.display(),
+            args.scenario.display()
+        )
+    })?;
+    let length = FrenetPath::length(&path);
+    scenario.duration_s = args.duration.unwrap_or(length / 0.3 + 20.0);
+    // No leader when repeating: it stays hidden, parked outside the world.
+    scenario.leader.hidden_before_start = true;
+    scenario.leader.start_time_s = scenario.duration_s + 1.0;
+    scenario.leader.start = Pose2::new(-1e3, -1e3, 0.0);
+
+    let mut sim = Simulator::new(&scenario, seed)?;
+    let robot_from_lidar = sim.mounts().robot_from_lidar;
+    let mut sup = Supervisor::new(SupervisorParams::default(), DriveMode::Repeat)?;
+    let mut command = Twist::ZERO;
+    let mut scan: Option<Vec<Point2>> = None;
+    let mut events = Vec::new();
+    let mut collisions = 0;
+    let mut errors = Vec::new();
+    let mut hint = Some(0.0);
+    let mut tick = 0u64;
+    let mut pose = scenario.robot.start;
+    while !sim.is_finished() && sup.state() != MotionState::Arrived {
+        let out = sim.step(command);
+        tick += 1;
+        collisions += out
+            .events
+            .iter()
+            .filter(|e| matches!(e, SimEvent::Collision { .. }))
+            .count();
+        for message in &out.messages {
+            if let Message::Scan(s) = message {
+                scan = Some(
+                    s.valid_points()
+                        .map(|(_, p)| robot_from_lidar * p)
+                        .collect(),
+                );
+            }
+        }
+        if tick % TICKS_PER_CONTROL != 0 {
+            continue;
+        }
+        pose = out.truth.robot;
+        let new_scan = scan.take();
+        let mut input = ControlInput::new(out.stamp, pose, Some(&path));
+        input.scan_in_robot = new_scan.as_deref();
+        let (twist, step_events) = sup.step(&input);
+        command = twist;
+        events.extend(step_events);
+        if let Some(f) = FrenetState::of(&path, pose, hint) {
+            hint = Some(f.s.clamp(0.0, length));
+            let on_path = FrenetPath::pose_at(&path, f.s);
+            errors.push(on_path.position().distance(pose.position()));
+        }
+    }
+    let n = errors.len().max(1) as f64;
+    Ok(RepeatSummary {
+        path_file: args.path_file.display().to_string(),
+        path_length_m: length,
+        arrived: sup.state() == MotionState::Arrived,
+        time_s: sim.time().as_secs_f64(),
+        deviation_rms_m: (errors.iter().map(|e| e * e).sum::<f64>() / n).sqrt(),
+        deviation_max_m: errors.iter().copied().fold(0.0, f64::max),
+        final_distance_to_end_m: FrenetPath::pose_at(&path, length)
+            .position()
+            .distance(pose.position()),
+        collisions,
+        events,
+    })
+}
+
+/// Follows the scenario's leader on a spline through its true walking poses and returns
+/// the path at the end of the run.
+fn teach(scenario: &Scenario, seed: u64) -> anyhow::Result<ClothoidPath> {
+    let mut sim = Simulator::new(scenario, seed)?;
+    let robot_from_lidar = sim.mounts().robot_from_lidar;
+    let mut sup = Supervisor::new(SupervisorParams::default(), DriveMode::Follow)?;
+    let mut waypoints: Vec<Point2> = Vec::new();
+    let mut path: Option<ClothoidPath> = None;
+    let mut command = Twist::ZERO;
+    let mut scan: Option<Vec<Point2>> = None;
+    let mut tick = 0u64;
+    while !sim.is_finished() {
+        let out = sim.step(command);
+        tick += 1;
+        for message in &out.messages {
+            if let Message::Scan(s) = message {
+                scan = Some(
+                    s.valid_points()
+                        .map(|(_, p)| robot_from_lidar * p)
+                        .collect(),
+                );
+            }
+        }
+        let leader = out.truth.leader.pose;
+        if waypoints
+            .last()
+            .is_none_or(|q| q.distance(leader.position()) >= TEACH_SPACING_M)
+        {
+            waypoints.push(leader.position());
+            if waypoints.len() >= 2 {
+                // The first chord gives the start heading: the leader may face the robot
+                // during the bootstrap.
+                let ends = SplineEnds::Clamped {
+                    theta_start: None,
+                    theta_end: Some(leader.theta),
+                };
+                path = Some(fit_spline(&waypoints, ends, &SplineParams::default())?.path);
+            }
+        }
+        if tick % TICKS_PER_CONTROL != 0 {
+            continue;
+        }
+        let new_scan = scan.take();
+        let mut input = ControlInput::new(out.stamp, out.truth.robot, path.as_ref());
+        input.scan_in_robot = new_scan.as_deref();
+        command = sup.step(&input).0;
+    }
+    path.context("the leader never walked: no path was recorded")
+}
