@@ -209,3 +209,34 @@ fn fuzz_regression_chunk_record_overrun_is_an_error() {
         McapReader::open(testdata("fuzz_regressions/mcap_chunk_record_overrun.mcap")).unwrap_err();
     assert!(matches!(err, McapLogError::Format { .. }), "{err}");
 }
+
+#[test]
+fn sensor_roles_are_type_checked_and_cameras_assembled() {
+    use footsteps_io::mcap_log::{CameraSync, Ros2Topics};
+    let r = McapReader::open(testdata("ros2_python.mcap")).unwrap();
+    let topics = Ros2Topics::default().present_in(&r);
+    assert_eq!(topics.scan.as_deref(), Some("/scan"));
+    let mut sync = CameraSync::new(&topics, 0.02);
+    let mut frames = Vec::new();
+    let mut scans = 0;
+    for record in r.sensor_messages(&topics).unwrap() {
+        let record = record.unwrap();
+        scans += matches!(
+            record.message,
+            footsteps_io::mcap_log::Ros2Message::LaserScan(_)
+        ) as usize;
+        frames.extend(sync.push(&record).unwrap());
+    }
+    assert_eq!((scans, frames.len()), (1, 1));
+    assert_eq!(frames[0].depth.get(0, 0), Some(0.5));
+    // The odometry topic configured as the scan role is refused.
+    let wrong = Ros2Topics {
+        scan: Some("/odom".into()),
+        ..Ros2Topics::default()
+    };
+    let err = r.sensor_messages(&wrong).unwrap_err();
+    assert!(
+        matches!(err, McapLogError::WrongType { .. }) && err.to_string().contains("/odom"),
+        "{err}"
+    );
+}

@@ -11,6 +11,7 @@ mod error;
 mod framing;
 mod reader;
 mod recorder;
+mod roles;
 mod writer;
 
 pub use error::McapLogError;
@@ -18,4 +19,5 @@ pub use reader::{
     ChannelInfo, McapMessages, McapReader, McapRecord, RawMcapMessage, Ros2Message, is_known_type,
 };
 pub use recorder::{Recorder, RecorderConfig, RecorderFrames, RecorderTopics, RecordingSummary};
+pub use roles::{CameraSync, Ros2Topics};
 pub use writer::McapWriter;

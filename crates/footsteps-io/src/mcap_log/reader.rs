@@ -315,6 +315,7 @@ impl McapReader {
 }
 
 /// Iterator over decoded messages (see [`McapReader::messages`]).
+#[derive(Debug)]
 pub struct McapMessages<'a> {
     reader: &'a McapReader,
     wanted: BTreeMap<u16, &'a ChannelInfo>,
