@@ -332,14 +332,17 @@ fn direct_initialisation_sets_the_state() {
             && (uni.state[3] - 1.0).abs() < 1e-9
     );
     let bad = Matrix4::from_diagonal(&Vector4::new(0.01, -0.01, 0.1, 0.1));
-    assert!(
-        f.initialise(
+    let err = f
+        .initialise(
             Timestamp::from_secs_f64(2.0),
             Point2::new(1.0, 2.0),
             Point2::new(0.0, 1.0),
-            bad
+            bad,
         )
-        .is_err()
+        .unwrap_err();
+    assert!(
+        matches!(err, FilterError::InvalidInitialState { .. }),
+        "{err}"
     );
 }
 

@@ -266,3 +266,44 @@ fn a_dropout_is_bridged_by_prediction_only_steps() {
         assert!(last.position.distance(rows[205].truth) < 0.1);
     }
 }
+
+#[test]
+fn irregular_sampling_is_handled_from_the_timestamps() {
+    // Keep a deterministic, irregular subset of the rows (dt from 0.05 to 0.2 s).
+    let rows = walk();
+    let kept: Vec<&Row> = rows
+        .iter()
+        .enumerate()
+        .filter(|(i, _)| i < &2 || (i * 7) % 10 < 6)
+        .map(|(_, r)| r)
+        .collect();
+    assert!(kept.len() < 140);
+    for method in [
+        FilterMethod::ConstantVelocity,
+        FilterMethod::Unicycle,
+        FilterMethod::Gpb1,
+        FilterMethod::Imm,
+    ] {
+        let mut filter = LeaderFilter::new(LeaderFilterParams {
+            method,
+            ..LeaderFilterParams::default()
+        })
+        .unwrap();
+        let mut pairs = Vec::new();
+        for r in &kept {
+            if let Some(e) = filter
+                .update(Timestamp::from_secs_f64(r.t), r.meas)
+                .unwrap()
+            {
+                pairs.push((e.position, r.truth));
+            }
+        }
+        let raw = rmse(kept[2..].iter().map(|r| (r.meas, r.truth)));
+        let got = rmse(pairs.into_iter().skip(1));
+        println!("{method:?}: irregular RMSE {got:.4} m (raw {raw:.4} m)");
+        assert!(
+            got < 0.7 * raw && got < 0.045,
+            "{method:?}: {got} vs raw {raw}"
+        );
+    }
+}

@@ -319,10 +319,17 @@ impl LeaderFilter {
         covariance: Matrix4<f64>,
     ) -> Result<LeaderEstimate, FilterError> {
         let x = Vector4::new(position.x, position.y, velocity.x, velocity.y);
-        if !x.iter().chain(covariance.iter()).all(|v| v.is_finite())
-            || covariance.cholesky().is_none()
-        {
-            return Err(FilterError::NonFiniteState { model: "initial" });
+        if !x.iter().chain(covariance.iter()).all(|v| v.is_finite()) {
+            return Err(FilterError::InvalidInitialState {
+                reason: "state and covariance must be finite",
+            });
+        }
+        let symmetric = (covariance - covariance.transpose()).abs().max()
+            <= 1e-12 * (1.0 + covariance.abs().max());
+        if !symmetric || covariance.cholesky().is_none() {
+            return Err(FilterError::InvalidInitialState {
+                reason: "covariance must be symmetric positive definite",
+            });
         }
         let models = self.models_from(stamp, x, covariance);
         self.fault.clear();

@@ -108,6 +108,12 @@ pub enum FilterError {
         /// Which model.
         model: &'static str,
     },
+    /// A state given to [`LeaderFilter::initialise`] that is unusable.
+    #[error("invalid initial state: {reason}")]
+    InvalidInitialState {
+        /// What is wrong with it.
+        reason: &'static str,
+    },
     /// A filter parameter is outside its domain.
     #[error("invalid filter parameter `{field}` = {value}: {reason}")]
     InvalidParameter {
