@@ -145,7 +145,8 @@ fn closest_on_segment(seg: &ClothoidSegment, q: Point2, u_lo: f64, u_hi: f64) ->
     let mut u = u_best;
     for _ in 0..60 {
         let (gu, dg) = g(u);
-        if gu == 0.0 {
+        // Converged: stop before the update, which could otherwise bisect away from it.
+        if gu.abs() < 1e-15 {
             break;
         }
         if gu < 0.0 {
@@ -159,7 +160,7 @@ fn closest_on_segment(seg: &ClothoidSegment, q: Point2, u_lo: f64, u_hi: f64) ->
         } else {
             0.5 * (a + b)
         };
-        if (b - a) < 1e-14 * (1.0 + u.abs()) || gu.abs() < 1e-15 {
+        if b - a < 1e-14 * (1.0 + u.abs()) {
             break;
         }
     }

@@ -247,3 +247,56 @@ fn sampling_ends_at_the_path_end() {
     assert!(samples.windows(2).all(|w| w[1].s > w[0].s));
     assert!(path.sample(0.0).is_err());
 }
+
+mod properties {
+    use super::*;
+    use proptest::prelude::*;
+
+    proptest! {
+        #![proptest_config(ProptestConfig { cases: 256, ..ProptestConfig::default() })]
+
+        #[test]
+        fn g1_closes_every_random_case(
+            x0 in -5.0f64..5.0, y0 in -5.0f64..5.0, th0 in -PI..PI,
+            x1 in -5.0f64..5.0, y1 in -5.0f64..5.0, th1 in -PI..PI,
+        ) {
+            let p0 = Point2::new(x0, y0);
+            let p1 = Point2::new(x1, y1);
+            prop_assume!(p0.distance(p1) > 1e-3);
+            let fit = fit_g1(p0, th0, p1, th1).expect("fit");
+            let seg = fit.segment;
+            prop_assert!(seg.end_point().distance(p1) < 1e-10, "closure {}", seg.end_point().distance(p1));
+            prop_assert!(footsteps_core::angle_diff(seg.theta1(), th1).abs() < 1e-10);
+            prop_assert!(fit.iterations <= 10);
+        }
+
+        #[test]
+        fn projection_recovers_s_and_lateral_offset(
+            k0 in -1.0f64..1.0, dk in -0.5f64..0.5, len in 0.5f64..3.0,
+            frac in 0.05f64..0.95, offset in -0.3f64..0.3, yaw in -0.5f64..0.5,
+        ) {
+            // Two joined segments; offset a point on the path along its normal.
+            let a = ClothoidSegment { x0: 0.0, y0: 0.0, theta0: 0.2, kappa0: k0, dkappa: dk, length: len };
+            let end = a.end_point();
+            let b = ClothoidSegment { x0: end.x, y0: end.y, theta0: a.theta1(), kappa0: a.kappa1(), dkappa: -dk, length: len };
+            let path = ClothoidPath::new(vec![a, b]).expect("path");
+            let s = frac * path.length();
+            // Stay inside the radius of curvature so the closest point is unique.
+            let kmax = path.max_abs_curvature_ahead(0.0, path.length());
+            prop_assume!(offset.abs() * kmax < 0.5);
+            // And keep the path from curling back near itself (total turning < 2 rad).
+            let turning: f64 = (0..100)
+                .map(|k| (path.heading_at((k + 1) as f64 * path.length() / 100.0) - path.heading_at(k as f64 * path.length() / 100.0)).abs())
+                .sum();
+            prop_assume!(turning < 2.0);
+            let on = path.pose_at(s);
+            let q = on.position() + Point2::from_angle(path.heading_at(s) + FRAC_PI_2) * offset;
+            for hint in [None, Some(s - 0.2), Some(s + 0.3)] {
+                let pr = path.project(Pose2::from_point(q, on.theta + yaw), hint);
+                prop_assert!((pr.s - s).abs() < 1e-8, "hint {:?}: s {} vs {}", hint, pr.s, s);
+                prop_assert!((pr.lateral_error - offset).abs() < 1e-9);
+                prop_assert!((pr.heading_error - yaw).abs() < 1e-8);
+            }
+        }
+    }
+}

@@ -15,8 +15,12 @@
 //!   integrals `I_m(b) = ∫₀¹ τᵐ e^{i b τ} dτ`, computed by forward recursion for `m ≤ |b|`
 //!   and backward (Miller) recursion for `m > |b|`, the direction in which each is stable.
 //!
-//! `C` and `S` themselves use their power series for `|x| < 1.5` and the Laplace continued
-//! fraction of `erfc` (modified Lentz) beyond.
+//! `C` and `S` themselves use their power series for `|x| < 1.5`, the Laplace continued
+//! fraction of `erfc` (modified Lentz) for `|x| > 6.25`, and in between a short step from
+//! the nearest of ten tabulated nodes `x0 = 1.5, 2.0, …, 6.0` (values from the continued
+//! fraction, computed once): `F(x) = F(x0) + e^{iπx0²/2}·h·(X_0 + iY_0)(πh², πx0h)`,
+//! `h = x − x0`, `|h| ≤ 1/4`, by the small-`a` series. The continued fraction needs
+//! ~110 iterations at 1.5 but ~13 at 6, so the table keeps every evaluation cheap.
 
 mod complex;
 
@@ -26,6 +30,12 @@ use std::f64::consts::{FRAC_PI_2, PI};
 
 /// Below this `|x|` the Fresnel power series is summed; above, the `erfc` continued fraction.
 const SERIES_X_MAX: f64 = 1.5;
+/// Up to this `|x|` the Fresnel integrals step from a tabulated node.
+const TABLE_X_MAX: f64 = 6.25;
+/// Spacing of the tabulated nodes, starting at `SERIES_X_MAX`.
+const TABLE_STEP: f64 = 0.5;
+/// Number of tabulated nodes (1.5, 2.0, …, 6.0).
+const TABLE_NODES: usize = 10;
 /// Below this `|a|` the generalised integrals use the small-`a` series.
 const SMALL_A_MAX: f64 = 1.0;
 /// Relative size of the last kept term of every series.
@@ -44,6 +54,8 @@ pub fn fresnel_cs(x: f64) -> (f64, f64) {
     let ax = x.abs();
     let (c, s) = if ax < SERIES_X_MAX {
         fresnel_series(ax)
+    } else if ax < TABLE_X_MAX {
+        fresnel_from_node(ax)
     } else {
         fresnel_continued_fraction(ax)
     };
@@ -64,6 +76,30 @@ fn fresnel_series(x: f64) -> (f64, f64) {
         }
     }
     (sum.re, sum.im)
+}
+
+/// `C + iS` at the tabulated nodes, from the continued fraction (computed once).
+fn node_values() -> &'static [Complex; TABLE_NODES] {
+    static NODES: std::sync::OnceLock<[Complex; TABLE_NODES]> = std::sync::OnceLock::new();
+    NODES.get_or_init(|| {
+        let mut out = [Complex::ZERO; TABLE_NODES];
+        for (j, v) in out.iter_mut().enumerate() {
+            let (c, s) = fresnel_continued_fraction(SERIES_X_MAX + TABLE_STEP * j as f64);
+            *v = Complex::new(c, s);
+        }
+        out
+    })
+}
+
+/// `C + iS` by a step of at most 1/4 from the nearest tabulated node (`1.5 ≤ x < 6.25`).
+fn fresnel_from_node(x: f64) -> (f64, f64) {
+    let j = (((x - SERIES_X_MAX) / TABLE_STEP).round() as usize).min(TABLE_NODES - 1);
+    let x0 = SERIES_X_MAX + TABLE_STEP * j as f64;
+    let h = x - x0;
+    // ∫_{x0}^{x} e^{iπt²/2} dt with t = x0 + hτ.
+    let step = Complex::cis(FRAC_PI_2 * x0 * x0) * small_a_k0(PI * h * h, PI * x0 * h).scale(h);
+    let v = node_values()[j] + step;
+    (v.re, v.im)
 }
 
 /// `C + iS = (1+i)/2 · (1 − erfc(z))` with `z = (√π/2)(1−i) x`, and `erfc` from its

@@ -80,6 +80,19 @@ fn generalized_fresnel_matches_mpmath_in_both_regimes() {
 }
 
 #[test]
+fn table_steps_agree_with_the_continued_fraction() {
+    for k in 0..=400 {
+        let x = 1.5 + 4.75 * k as f64 / 400.0;
+        let (c1, s1) = fresnel_from_node(x);
+        let (c2, s2) = fresnel_continued_fraction(x);
+        assert!(
+            (c1 - c2).abs() < 3e-15 && (s1 - s2).abs() < 3e-15,
+            "x = {x}: {c1} {s1} vs {c2} {s2}"
+        );
+    }
+}
+
+#[test]
 fn fresnel_limits_and_symmetry() {
     assert_eq!(fresnel_cs(0.0), (0.0, 0.0));
     let (c, s) = fresnel_cs(f64::INFINITY);
