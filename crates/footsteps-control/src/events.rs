@@ -56,7 +56,7 @@ pub enum Reason {
     ObstacleCleared,
     /// No LIDAR scan for longer than the timeout: the way ahead is unknown.
     NoScan {
-        /// Seconds since the last scan (infinite if none ever came).
+        /// Seconds since the last scan (since the first step if none ever came).
         age_s: f64,
     },
     /// LIDAR scans arrive again.

@@ -10,7 +10,8 @@
 //! 3. **Obstacle** in the swept corridor → speed capped at `slow_speed_m_s` and a stop
 //!    point `front_extent_m + stop_clearance_m` before it ([`MotionState::Slowing`]); once
 //!    at rest there, [`MotionState::Blocked`]. Clear for `obstacle_clear_s` → resume.
-//!    No scan for `scan_timeout_s` → a planned stop ([`MotionState::Blocked`]).
+//!    No scan for `scan_timeout_s` → a planned stop ([`MotionState::Blocked`]); before
+//!    the first scan the robot waits in [`MotionState::Idle`].
 //! 4. **Following distance** (follow mode) or **end of path** (repeat mode) → a planned
 //!    stop ([`MotionState::Holding`] / [`MotionState::Arrived`]).
 //!
@@ -275,6 +276,7 @@ pub struct Supervisor {
     reason: Reason,
     alarm: bool,
     last_stamp: Option<Timestamp>,
+    first_stamp: Option<Timestamp>,
     last_command: Twist,
     last_scan: Option<Timestamp>,
     obstacle: Option<Obstacle>,
@@ -296,6 +298,7 @@ impl Supervisor {
             reason: Reason::NoPath,
             alarm: false,
             last_stamp: None,
+            first_stamp: None,
             last_command: Twist::ZERO,
             last_scan: None,
             obstacle: None,
@@ -380,6 +383,7 @@ impl Supervisor {
             Some(previous) => stamp.secs_since(previous),
         };
         self.last_stamp = Some(stamp);
+        self.first_stamp.get_or_insert(stamp);
         self.report = StepReport {
             stamp,
             state: self.state,
@@ -462,6 +466,14 @@ impl Supervisor {
             self.set_alarm(true, Reason::LeaderLost, stamp, events);
         }
 
+        // Until the first scan the way ahead is unknown: wait at rest (the robot has not
+        // moved yet, so this is no emergency stop).
+        if self.last_scan.is_none() && p.scan_timeout_s.is_finite() {
+            let age_s = stamp.secs_since(self.first_stamp.unwrap_or(stamp));
+            self.set_state(MotionState::Idle, Reason::NoScan { age_s }, stamp, events);
+            return Twist::ZERO;
+        }
+
         // 2. A valid path ahead, and the robot on it.
         let Some(path) = input
             .path
@@ -534,9 +546,8 @@ impl Supervisor {
                 }
             }
         }
-        let scan_age_s = self
-            .last_scan
-            .map_or(f64::INFINITY, |t| stamp.secs_since(t));
+        // Before the first scan ever, the age counts from the first step.
+        let scan_age_s = stamp.secs_since(self.last_scan.or(self.first_stamp).unwrap_or(stamp));
         let scan_stale = scan_age_s > p.scan_timeout_s;
 
         // 4. Where the robot must be at rest, and how fast it may go.

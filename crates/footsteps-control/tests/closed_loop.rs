@@ -389,3 +389,44 @@ fn a_step_back_in_time_is_rejected_and_repeats_the_last_command() {
     assert_eq!(events.len(), 1);
     assert!(matches!(events[0].reason, Reason::TimeNotIncreasing { .. }));
 }
+
+#[test]
+fn a_lost_leader_raises_the_alarm_and_finding_it_near_switches_it_off() {
+    let full = PiecewisePath::line(Pose2::IDENTITY, 60.0).unwrap();
+    let mut run = Loop::new(
+        SupervisorParams::default(),
+        DriveMode::Follow,
+        Pose2::IDENTITY,
+    );
+    let scan: [Point2; 0] = [];
+    for k in 0..120 {
+        let path = Prefix {
+            full: &full,
+            length: 3.0 + 0.02 * k as f64,
+        };
+        let mut input = run.input(Some(&path)).with_scan(&scan);
+        if (40..80).contains(&k) {
+            input.leader = footsteps_control::LeaderStatus::Lost;
+        }
+        run.step_input(&input);
+        assert_eq!(run.sup.alarm(), (40..80).contains(&k), "step {k}");
+    }
+    let alarms: Vec<_> = run
+        .events
+        .iter()
+        .filter(|e| matches!(e.kind, EventKind::AlarmOn | EventKind::AlarmOff))
+        .map(|e| (e.kind, e.reason))
+        .collect();
+    assert!(
+        matches!(
+            alarms[..],
+            [
+                (EventKind::AlarmOn, Reason::LeaderLost),
+                (EventKind::AlarmOff, Reason::LeaderBack { .. })
+            ]
+        ),
+        "{alarms:?}"
+    );
+    // Losing the leader does not stop the robot: it keeps to the footsteps it has.
+    assert!(run.twists[79].v > 0.0);
+}
