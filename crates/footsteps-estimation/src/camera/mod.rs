@@ -14,6 +14,21 @@
 //! person at the border): the depth is then taken from the visible part. A box entirely
 //! outside the image, an empty or non-finite box, a depth image whose size disagrees
 //! with the intrinsics, or a centre region without valid depth are typed errors.
+//!
+//! ```
+//! use footsteps_core::{BoxPx, CameraIntrinsics, DepthImage, Isometry3};
+//! use footsteps_estimation::camera::{CameraParams, CameraProjector};
+//!
+//! let k = CameraIntrinsics::from_hfov(64, 48, 1.2);
+//! // The camera 0.3 m above the LIDAR, looking forward; everything 2 m away.
+//! let extrinsic = Isometry3::forward_camera([0.0, 0.0, 0.3], 0.0);
+//! let projector = CameraProjector::new(k, extrinsic, CameraParams::default())?;
+//! let depth = DepthImage { width_px: 64, height_px: 48, depth_m: vec![2.0; 64 * 48] };
+//! let p = projector.project_box(&BoxPx::new(22.0, 14.0, 20.0, 20.0), &depth)?;
+//! assert!((p.point_in_lidar.x - 2.0).abs() < 1e-9); // forward
+//! assert!((p.point_in_lidar.z - 0.3).abs() < 1e-9); // the box is centred on the axis
+//! # Ok::<(), footsteps_estimation::camera::CameraError>(())
+//! ```
 
 mod depth;
 #[cfg(test)]

@@ -24,6 +24,28 @@
 //! scans; [`LaserClusterer`] keeps only a cache of beam directions (rebuilt whenever the
 //! beam count or angles change) and the last beam count, so that a change is reported as a
 //! warning rather than silently accepted.
+//!
+//! ```
+//! use footsteps_core::{LaserScan, Timestamp};
+//! use footsteps_estimation::cluster::{ClusterParams, LaserClusterer};
+//!
+//! // Five beams 1° apart: a post 2 m ahead (three returns), a dropout, and nothing.
+//! let scan = LaserScan {
+//!     stamp: Timestamp::ZERO,
+//!     angle_min: -0.0349,
+//!     angle_increment: 0.01745,
+//!     range_min: 0.1,
+//!     range_max: 10.0,
+//!     ranges: vec![2.0, 2.0, 2.0, f32::NAN, f32::INFINITY],
+//! };
+//! let mut clusterer = LaserClusterer::new(ClusterParams::default())?;
+//! let out = clusterer.cluster(&scan)?;
+//! assert_eq!(out.clusters.len(), 1);
+//! assert_eq!(out.clusters[0].point_count, 3);
+//! assert_eq!(out.warnings.dropped_returns(), 2);
+//! assert!((out.clusters[0].centroid_in_lidar.x - 2.0).abs() < 0.01);
+//! # Ok::<(), footsteps_estimation::cluster::ClusterError>(())
+//! ```
 
 mod legs;
 mod params;

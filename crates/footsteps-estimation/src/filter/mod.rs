@@ -34,6 +34,27 @@
 //! filter unchanged. Steps without a measurement (sensor dropouts) only predict. The
 //! [`FaultMonitor`] raises a latched fault when the position uncertainty stays above a
 //! bound for longer than a set time.
+//!
+//! ```
+//! use footsteps_core::{Point2, Timestamp};
+//! use footsteps_estimation::filter::{LeaderFilter, LeaderFilterParams};
+//!
+//! let mut filter = LeaderFilter::new(LeaderFilterParams::default())?; // GPB1
+//! let t0 = Timestamp::from_secs_f64(10.0);
+//! // The first measurement only waits; the second initialises position and velocity.
+//! assert!(filter.update(t0, Point2::new(0.0, 0.0))?.is_none());
+//! let mut estimate = None;
+//! for k in 1..40 {
+//!     let t = t0.add_secs(0.05 * k as f64);
+//!     estimate = filter.update(t, Point2::new(0.06 * k as f64, 0.0))?;
+//! }
+//! // A dropout: predict only.
+//! let e = filter.predict(t0.add_secs(2.1))?.unwrap();
+//! assert!(!e.measured && !e.fault);
+//! assert!((e.velocity.x - 1.2).abs() < 0.05);
+//! assert!(e.position_sigma_m > estimate.unwrap().position_sigma_m);
+//! # Ok::<(), footsteps_estimation::filter::FilterError>(())
+//! ```
 
 pub mod convert;
 mod cv;
