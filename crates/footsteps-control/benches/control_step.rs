@@ -4,7 +4,9 @@
 #![allow(missing_docs, clippy::unwrap_used)]
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use footsteps_control::{ControlInput, DriveMode, FrenetPath, Supervisor, SupervisorParams};
+use footsteps_control::{
+    ControlInput, DriveMode, FrenetPath, FrenetState, Supervisor, SupervisorParams,
+};
 use footsteps_core::{Point2, Pose2, Timestamp};
 use footsteps_path::{ClothoidPath, SplineEnds, SplineParams, fit_spline};
 use std::hint::black_box;
@@ -47,6 +49,12 @@ fn bench(c: &mut Criterion) {
         ..SupervisorParams::default()
     };
     let mut group = c.benchmark_group("control");
+    group.bench_function("frenet_state_with_hint", |b| {
+        b.iter(|| black_box(FrenetState::of(&path, black_box(pose), Some(9.99))))
+    });
+    group.bench_function("path_crate_projection_with_hint", |b| {
+        b.iter(|| black_box(path.project(black_box(pose), Some(9.99))))
+    });
     let mut sup = Supervisor::new(params, DriveMode::Follow).unwrap();
     let mut stamp = Timestamp::ZERO;
     group.bench_function("step_without_scan", |b| {
