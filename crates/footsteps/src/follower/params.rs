@@ -3,7 +3,7 @@
 use footsteps_control::SupervisorParams;
 use footsteps_core::{Isometry3, Pose2};
 use footsteps_estimation::leader::LeaderTrackerParams;
-use footsteps_path::ReconstructorParams;
+use footsteps_path::{IncrementalLoessParams, ReconstructorParams};
 use footsteps_vision::identify::IdentifierParams;
 use footsteps_vision::reid::KnnParams;
 
@@ -71,7 +71,16 @@ impl Default for FollowerParams {
         Self {
             mounting: SensorMounting::default(),
             tracker: LeaderTrackerParams::default(),
-            path: ReconstructorParams::default(),
+            // A narrower LOESS span than the path crate's general default: at 20 scans/s
+            // and a 5 cm recorder gate, 12 neighbours span ≈ 0.6 m, which keeps a sharp
+            // corner's apex within a few cm (20 neighbours cut it by up to 13 cm).
+            path: ReconstructorParams {
+                loess: IncrementalLoessParams {
+                    neighbours: 12,
+                    ..IncrementalLoessParams::default()
+                },
+                ..ReconstructorParams::default()
+            },
             control: SupervisorParams::default(),
             identifier: IdentifierParams::default(),
             knn: KnnParams::default(),

@@ -1,0 +1,101 @@
+//! End-to-end: the whole pipeline in the simulator's loop on the paper's scenarios
+//! (issue 6). Each run asserts the following error against the leader's true footsteps,
+//! the absence of collisions and of identity switches to a pedestrian.
+
+use footsteps::run::{RunOptions, RunReport, build_identifier, run_pipeline};
+use footsteps_sim::Scenario;
+use std::path::{Path, PathBuf};
+
+fn repo() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
+}
+
+fn run(scenario: &str, seed: u64, cnn: bool) -> RunReport {
+    let scenario =
+        Scenario::load(&repo().join("scenarios").join(scenario)).expect("scenario loads");
+    let options = RunOptions {
+        seed,
+        keep_traces: false,
+        ..RunOptions::default()
+    };
+    let identifier = cnn.then(|| {
+        footsteps_vision::models::ensure_models().expect("model files (scripts/fetch-models.sh)");
+        let params = footsteps::follower::FollowerParams::default();
+        build_identifier(
+            &repo().join("testdata/vision/gallery"),
+            params.identifier,
+            params.knn,
+        )
+        .expect("CNN recogniser")
+    });
+    run_pipeline(&scenario, &options, identifier, |_| {})
+        .expect("run")
+        .report
+}
+
+fn check(report: &RunReport, p95_m: f64, max_m: f64) {
+    let context = format!("{} seed {}: {report:#?}", report.scenario, report.seed);
+    assert!(
+        report.error_samples > 500,
+        "the robot never moved: {context}"
+    );
+    assert!(
+        report.error_p95_m <= p95_m,
+        "p95 {} > {p95_m}: {context}",
+        report.error_p95_m
+    );
+    assert!(
+        report.error_max_m <= max_m,
+        "max {} > {max_m}: {context}",
+        report.error_max_m
+    );
+    assert_eq!(report.collisions, 0, "{context}");
+    assert_eq!(report.identity_switches, 0, "{context}");
+    assert!(report.path_length_m > 10.0, "{context}");
+}
+
+#[test]
+fn hallway_follows_the_footsteps_over_several_seeds() {
+    for seed in [1, 2, 3] {
+        let report = run("hallway.toml", seed, false);
+        check(&report, 0.10, 0.20);
+        assert_eq!(report.faults, 0, "{report:#?}");
+    }
+}
+
+#[test]
+fn hallway_with_the_cnn_in_the_loop() {
+    let report = run("hallway.toml", 1, true);
+    check(&report, 0.10, 0.20);
+}
+
+#[test]
+fn crossing_pedestrian_does_not_steal_the_track() {
+    for seed in [1, 2, 3] {
+        let report = run("b_crossing.toml", seed, false);
+        check(&report, 0.10, 0.20);
+        assert!(report.expected.iter().all(|e| e.met), "{report:#?}");
+    }
+}
+
+#[test]
+fn right_turn_keeps_the_leader_through_the_blind_spot() {
+    for seed in [1, 2, 3] {
+        let report = run("c_right_turn.toml", seed, false);
+        check(&report, 0.10, 0.20);
+        assert!(report.leader_recovered, "{report:#?}");
+        assert!(
+            report.fusion_seconds["lidar_only"] > 0.0,
+            "the leader never left the camera cone: {report:#?}"
+        );
+    }
+}
+
+#[test]
+fn same_seed_gives_the_same_run() {
+    let a = run("hallway.toml", 7, false);
+    let b = run("hallway.toml", 7, false);
+    assert_eq!(a.error_rms_m.to_bits(), b.error_rms_m.to_bits());
+    assert_eq!(a.path_length_m.to_bits(), b.path_length_m.to_bits());
+    assert_eq!(a.fusion_seconds, b.fusion_seconds);
+}
