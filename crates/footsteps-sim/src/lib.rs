@@ -44,7 +44,9 @@ mod simulator;
 pub use appearance::{AppearanceBank, identity_of};
 pub use error::SimError;
 pub use geometry::{Circle, Segment, point_in_polygon, polyline_segments};
-pub use map::{SimMap, grid_outline, load_ros_map, rasterise, write_ros_map};
+pub use map::{
+    SimMap, grid_outline, load_ros_map, mark_unreachable_unknown, rasterise, write_ros_map,
+};
 pub use person::{Behaviour, Footstep, PersonId, PersonTruth, WalkerParams, Waypoint};
 pub use raycast::BeamFan;
 pub use robot::{Footprint, RobotParams};

@@ -8,7 +8,7 @@ mod raster;
 mod ros;
 mod toml_map;
 
-pub use raster::{grid_outline, rasterise};
+pub use raster::{grid_outline, mark_unreachable_unknown, rasterise};
 pub use ros::{load_ros_map, write_ros_map};
 
 use crate::error::SimError;

@@ -83,6 +83,42 @@ pub fn rasterise(
     .map_err(|e| SimError::invalid(file, "grid", e, "inconsistent grid"))
 }
 
+/// Marks every free cell that cannot be reached from `inside` without crossing an occupied
+/// cell as unknown (−1), as a map built by SLAM would leave the space behind the walls.
+/// Does nothing when `inside` is off the grid or on an occupied cell.
+pub fn mark_unreachable_unknown(grid: &mut OccupancyGrid, inside: Point2) {
+    let Some((sx, sy)) = grid.cell_of(inside) else {
+        return;
+    };
+    if grid.is_occupied(sx, sy) {
+        return;
+    }
+    let (w, h) = (grid.width as usize, grid.height as usize);
+    let mut reached = vec![false; w * h];
+    let mut stack = vec![(sx as usize, sy as usize)];
+    reached[sy as usize * w + sx as usize] = true;
+    while let Some((x, y)) = stack.pop() {
+        let neighbours = [
+            (x.wrapping_sub(1), y),
+            (x + 1, y),
+            (x, y.wrapping_sub(1)),
+            (x, y + 1),
+        ];
+        for (nx, ny) in neighbours {
+            if nx < w && ny < h && !reached[ny * w + nx] && !grid.is_occupied(nx as u32, ny as u32)
+            {
+                reached[ny * w + nx] = true;
+                stack.push((nx, ny));
+            }
+        }
+    }
+    for (cell, &r) in grid.cells.iter_mut().zip(&reached) {
+        if !r && *cell < footsteps_core::OCCUPIED_THRESHOLD {
+            *cell = -1;
+        }
+    }
+}
+
 /// The outline of a grid's occupied cells as wall segments in ⟨W⟩: every edge between an
 /// occupied cell and a non-occupied one (or the grid border), merged into maximal runs.
 pub fn grid_outline(grid: &OccupancyGrid) -> Vec<Segment> {
