@@ -412,3 +412,21 @@ fn max_position_sigma_is_the_largest_axis() {
         (max_position_sigma(&Matrix2::new(0.05, 0.03, 0.03, 0.05)) - 0.08f64.sqrt()).abs() < 1e-12
     );
 }
+
+#[test]
+fn estimates_serialise_for_run_logs() {
+    let (f, _) = tracking(FilterMethod::Gpb1);
+    let e = f.estimate().unwrap();
+    let json = serde_json::to_string(e).unwrap();
+    let back: footsteps_estimation::filter::LeaderEstimate = serde_json::from_str(&json).unwrap();
+    // serde_json's default float parsing may differ in the last bit.
+    assert_eq!(
+        (back.stamp, back.fault, back.measured),
+        (e.stamp, e.fault, e.measured)
+    );
+    assert!(
+        back.position.distance(e.position) < 1e-12
+            && (back.covariance - e.covariance).abs().max() < 1e-15
+    );
+    assert!((back.model_probabilities.cv - e.model_probabilities.cv).abs() < 1e-12);
+}

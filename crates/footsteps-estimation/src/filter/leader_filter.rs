@@ -133,7 +133,7 @@ pub struct ModelProbabilities {
 }
 
 /// The filter's output after a step, in CV space and in the frame of the measurements.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct LeaderEstimate {
     /// Time of the estimate.
     pub stamp: Timestamp,
