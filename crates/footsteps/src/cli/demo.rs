@@ -24,9 +24,23 @@ pub struct DemoArgs {
     /// Tell people apart by geometry only, without the CNN (faster, no model files).
     #[arg(long)]
     pub no_cnn: bool,
+    /// Robot config file (TOML; default: the built-in defaults of `config/robot.toml`).
+    #[arg(long)]
+    pub config: Option<PathBuf>,
     /// Print the report as one JSON object on stdout.
     #[arg(long)]
     pub json: bool,
+}
+
+/// The pipeline parameters of a `--config` file, or the defaults.
+pub fn load_params(config: Option<&Path>) -> anyhow::Result<footsteps::follower::FollowerParams> {
+    match config {
+        None => Ok(footsteps::follower::FollowerParams::default()),
+        Some(path) => {
+            let file = path.display().to_string();
+            Ok(footsteps::follower::RobotConfig::load(path)?.to_params(&file)?)
+        }
+    }
 }
 
 /// The repository root: the shipped scenarios and test data live there.

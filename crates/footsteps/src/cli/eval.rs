@@ -1,6 +1,6 @@
 //! `footsteps eval`: every shipped scenario over N seeds, as a Markdown and a JSON table.
 
-use super::demo::{load_identifier, progress_bar, repo_root};
+use super::demo::{load_identifier, load_params, progress_bar, repo_root};
 use anyhow::Context;
 use footsteps::run::{RunOptions, RunReport, run_pipeline};
 use footsteps_sim::Scenario;
@@ -25,6 +25,9 @@ pub struct EvalArgs {
     /// Write the JSON report here.
     #[arg(long, default_value = "out/eval/evaluation.json")]
     pub json_out: PathBuf,
+    /// Robot config file (TOML; default: the built-in defaults).
+    #[arg(long)]
+    pub config: Option<PathBuf>,
     /// Print the report as one JSON object on stdout.
     #[arg(long)]
     pub json: bool,
@@ -83,6 +86,7 @@ pub fn run(args: EvalArgs) -> anyhow::Result<()> {
     } else {
         args.scenarios.clone()
     };
+    let params = load_params(args.config.as_deref())?;
     let mut runs = Vec::new();
     let mut summaries = Vec::new();
     let bar = progress_bar(!args.json);

@@ -19,10 +19,12 @@
 //! was, so the caller can log it and carry on.
 
 mod camera_point;
+mod config;
 mod params;
 mod state;
 
 pub use camera_point::{box_to_lidar, lidar_to_pixel};
+pub use config::{ConfigError, RobotConfig};
 pub use params::{FollowerParams, Recognition, SensorMounting};
 pub use state::{FollowerEvent, FollowerState};
 

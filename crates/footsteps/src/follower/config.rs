@@ -1,0 +1,415 @@
+//! The robot config file: every tunable of the pipeline in one TOML file with the paper's
+//! robot as the default (RPLidar A3, RealSense D435, a small differential-drive base).
+//!
+//! Unknown keys, wrong types and out-of-range values are errors naming the key. Every key
+//! is optional; `config/robot.toml` lists them all with their defaults and units.
+
+use super::params::{FollowerParams, Recognition};
+use footsteps_core::{Isometry3, Pose2};
+use footsteps_estimation::filter::FilterMethod;
+use serde::Deserialize;
+use std::path::Path;
+use thiserror::Error;
+
+/// Why a config file was refused.
+#[derive(Debug, Error)]
+pub enum ConfigError {
+    /// The file could not be read.
+    #[error("{file}: cannot read: {source}")]
+    Read {
+        /// The file.
+        file: String,
+        /// Why.
+        source: std::io::Error,
+    },
+    /// The TOML is malformed, has an unknown key or a wrong type (the message names it).
+    #[error("{file}: {message}")]
+    Parse {
+        /// The file.
+        file: String,
+        /// The parser's message, with the key and position.
+        message: String,
+    },
+    /// A value is outside its domain.
+    #[error("{file}: `{key}` = {value}: {reason}")]
+    Value {
+        /// The file.
+        file: String,
+        /// The dotted key.
+        key: String,
+        /// The value.
+        value: String,
+        /// The rule it breaks.
+        reason: &'static str,
+    },
+}
+
+/// The config file's contents.
+#[derive(Debug, Clone, Default, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct RobotConfig {
+    /// Sensor mounting.
+    pub mounting: MountingConfig,
+    /// Motion limits.
+    pub limits: LimitsConfig,
+    /// Following behaviour.
+    pub following: FollowingConfig,
+    /// Recognition of the leader.
+    pub recognition: RecognitionConfig,
+    /// Path reconstruction.
+    pub path: PathConfig,
+    /// Leader filter.
+    pub filter: FilterConfig,
+}
+
+/// `[mounting]`: where the sensors are.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct MountingConfig {
+    /// LIDAR pose on the robot `[x_m, y_m, yaw_rad]`.
+    pub robot_from_lidar: [f64; 3],
+    /// Camera optical centre in the LIDAR frame `[x_m, y_m, z_m]`.
+    pub camera_in_lidar_m: [f64; 3],
+    /// Downward pitch of the camera (rad).
+    pub camera_pitch_down_rad: f64,
+    /// Height of a person's body centre above the scan plane (m).
+    pub body_centre_above_lidar_m: f64,
+}
+
+impl Default for MountingConfig {
+    fn default() -> Self {
+        Self {
+            robot_from_lidar: [0.15, 0.0, 0.0],
+            camera_in_lidar_m: [0.05, 0.0, 0.7],
+            camera_pitch_down_rad: 0.0,
+            body_centre_above_lidar_m: 0.575,
+        }
+    }
+}
+
+/// `[limits]`: what the base can do.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct LimitsConfig {
+    /// Top speed (m/s).
+    pub max_speed_m_s: f64,
+    /// Top turn rate (rad/s).
+    pub max_turn_rate_rad_s: f64,
+    /// Largest acceleration (m/s²).
+    pub max_accel_m_s2: f64,
+    /// Largest braking deceleration (m/s²).
+    pub max_decel_m_s2: f64,
+    /// Largest angular acceleration (rad/s²).
+    pub max_turn_accel_rad_s2: f64,
+}
+
+impl Default for LimitsConfig {
+    fn default() -> Self {
+        let l = footsteps_control::MotionLimits::default();
+        Self {
+            max_speed_m_s: l.v_max,
+            max_turn_rate_rad_s: l.omega_max,
+            max_accel_m_s2: l.accel_max,
+            max_decel_m_s2: l.decel_max,
+            max_turn_accel_rad_s2: l.alpha_max,
+        }
+    }
+}
+
+/// `[following]`: distance keeping and safety.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct FollowingConfig {
+    /// Arc-length distance kept behind the leader (m).
+    pub follow_distance_m: f64,
+    /// Distance along the path beyond which the alarm calls the leader back (m).
+    pub alarm_distance_m: f64,
+    /// Gap kept in front of an obstacle on the path (m).
+    pub stop_clearance_m: f64,
+}
+
+impl Default for FollowingConfig {
+    fn default() -> Self {
+        let s = footsteps_control::SupervisorParams::default();
+        Self {
+            follow_distance_m: s.speed.follow_distance_m,
+            alarm_distance_m: s.alarm_distance_m,
+            stop_clearance_m: s.stop_clearance_m,
+        }
+    }
+}
+
+/// `[recognition]`: telling the leader from other people.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct RecognitionConfig {
+    /// `"cnn"` (the paper's CNN + KNN) or `"geometric"`.
+    pub mode: String,
+    /// Bootstrap length Δt (s).
+    pub bootstrap_s: f64,
+    /// A detection (CNN) step every this many frames.
+    pub detect_every: usize,
+}
+
+impl Default for RecognitionConfig {
+    fn default() -> Self {
+        let i = footsteps_vision::identify::IdentifierParams::default();
+        Self {
+            mode: "cnn".into(),
+            bootstrap_s: i.bootstrap_s,
+            detect_every: i.detect_every,
+        }
+    }
+}
+
+/// `[path]`: footstep reconstruction.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct PathConfig {
+    /// A leader position is recorded only this far from the last one (m).
+    pub recorder_min_distance_m: f64,
+    /// LOESS neighbours (samples) per local fit.
+    pub loess_neighbours: usize,
+    /// Arc-length spacing of the spline's waypoints (m).
+    pub waypoint_spacing_m: f64,
+}
+
+impl Default for PathConfig {
+    fn default() -> Self {
+        let p = FollowerParams::default().path;
+        Self {
+            recorder_min_distance_m: p.recorder.min_distance,
+            loess_neighbours: p.loess.neighbours,
+            waypoint_spacing_m: p.resampler.spacing,
+        }
+    }
+}
+
+/// `[filter]`: the leader's world filter.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct FilterConfig {
+    /// `"gpb1"` (the paper's), `"imm"`, `"cv"` or `"unicycle"`.
+    pub method: String,
+    /// Position uncertainty (1σ, m) above which the estimate is a fault…
+    pub fault_sigma_m: f64,
+    /// …when it lasts this long (s).
+    pub fault_after_s: f64,
+}
+
+impl Default for FilterConfig {
+    fn default() -> Self {
+        let f = footsteps_estimation::filter::LeaderFilterParams::default();
+        Self {
+            method: "gpb1".into(),
+            fault_sigma_m: f.fault.max_position_sigma_m,
+            fault_after_s: f.fault.max_duration_s,
+        }
+    }
+}
+
+impl RobotConfig {
+    /// Reads and checks a config file.
+    pub fn load(path: &Path) -> Result<Self, ConfigError> {
+        let file = path.display().to_string();
+        let text = std::fs::read_to_string(path).map_err(|source| ConfigError::Read {
+            file: file.clone(),
+            source,
+        })?;
+        Self::from_toml_str(&text, &file)
+    }
+
+    /// Parses config text; `file` names it in errors.
+    pub fn from_toml_str(text: &str, file: &str) -> Result<Self, ConfigError> {
+        toml::from_str(text).map_err(|e| ConfigError::Parse {
+            file: file.to_string(),
+            message: e.to_string(),
+        })
+    }
+
+    /// The pipeline parameters this config describes.
+    pub fn to_params(&self, file: &str) -> Result<FollowerParams, ConfigError> {
+        let bad = |key: &str, value: String, reason| ConfigError::Value {
+            file: file.to_string(),
+            key: key.to_string(),
+            value,
+            reason,
+        };
+        let positive = |key: &str, v: f64| {
+            if v.is_finite() && v > 0.0 {
+                Ok(v)
+            } else {
+                Err(bad(key, v.to_string(), "must be finite and positive"))
+            }
+        };
+        let finite = |key: &str, v: f64| {
+            if v.is_finite() {
+                Ok(v)
+            } else {
+                Err(bad(key, v.to_string(), "must be finite"))
+            }
+        };
+        let m = &self.mounting;
+        for (i, v) in m.robot_from_lidar.iter().enumerate() {
+            finite(&format!("mounting.robot_from_lidar[{i}]"), *v)?;
+        }
+        for (i, v) in m.camera_in_lidar_m.iter().enumerate() {
+            finite(&format!("mounting.camera_in_lidar_m[{i}]"), *v)?;
+        }
+        finite("mounting.camera_pitch_down_rad", m.camera_pitch_down_rad)?;
+        finite(
+            "mounting.body_centre_above_lidar_m",
+            m.body_centre_above_lidar_m,
+        )?;
+        let mut params = FollowerParams::default();
+        params.mounting.robot_from_lidar = Pose2::new(
+            m.robot_from_lidar[0],
+            m.robot_from_lidar[1],
+            m.robot_from_lidar[2],
+        );
+        params.mounting.lidar_from_camera =
+            Isometry3::forward_camera(m.camera_in_lidar_m, m.camera_pitch_down_rad);
+        params.mounting.body_centre_above_lidar_m = m.body_centre_above_lidar_m;
+
+        let l = &self.limits;
+        let limits = &mut params.control.limits;
+        limits.v_max = positive("limits.max_speed_m_s", l.max_speed_m_s)?;
+        limits.omega_max = positive("limits.max_turn_rate_rad_s", l.max_turn_rate_rad_s)?;
+        limits.accel_max = positive("limits.max_accel_m_s2", l.max_accel_m_s2)?;
+        limits.decel_max = positive("limits.max_decel_m_s2", l.max_decel_m_s2)?;
+        limits.alpha_max = positive("limits.max_turn_accel_rad_s2", l.max_turn_accel_rad_s2)?;
+
+        let f = &self.following;
+        params.control.speed.follow_distance_m =
+            positive("following.follow_distance_m", f.follow_distance_m)?;
+        params.control.alarm_distance_m =
+            positive("following.alarm_distance_m", f.alarm_distance_m)?;
+        params.control.stop_clearance_m =
+            positive("following.stop_clearance_m", f.stop_clearance_m)?;
+        if f.alarm_distance_m <= f.follow_distance_m {
+            return Err(bad(
+                "following.alarm_distance_m",
+                f.alarm_distance_m.to_string(),
+                "must exceed following.follow_distance_m",
+            ));
+        }
+
+        let r = &self.recognition;
+        params.recognition = match r.mode.as_str() {
+            "cnn" => Recognition::Cnn,
+            "geometric" => Recognition::Geometric,
+            other => {
+                return Err(bad(
+                    "recognition.mode",
+                    format!("{other:?}"),
+                    "must be \"cnn\" or \"geometric\"",
+                ));
+            }
+        };
+        params.identifier.bootstrap_s = positive("recognition.bootstrap_s", r.bootstrap_s)?;
+        if r.detect_every == 0 {
+            return Err(bad(
+                "recognition.detect_every",
+                "0".into(),
+                "must be at least 1",
+            ));
+        }
+        params.identifier.detect_every = r.detect_every;
+
+        let p = &self.path;
+        params.path.recorder.min_distance =
+            positive("path.recorder_min_distance_m", p.recorder_min_distance_m)?;
+        if p.loess_neighbours < 3 {
+            return Err(bad(
+                "path.loess_neighbours",
+                p.loess_neighbours.to_string(),
+                "must be at least 3",
+            ));
+        }
+        params.path.loess.neighbours = p.loess_neighbours;
+        params.path.resampler.spacing = positive("path.waypoint_spacing_m", p.waypoint_spacing_m)?;
+
+        let fl = &self.filter;
+        params.tracker.filter.method = match fl.method.as_str() {
+            "gpb1" => FilterMethod::Gpb1,
+            "imm" => FilterMethod::Imm,
+            "cv" => FilterMethod::ConstantVelocity,
+            "unicycle" => FilterMethod::Unicycle,
+            other => {
+                return Err(bad(
+                    "filter.method",
+                    format!("{other:?}"),
+                    "must be \"gpb1\", \"imm\", \"cv\" or \"unicycle\"",
+                ));
+            }
+        };
+        params.tracker.filter.fault.max_position_sigma_m =
+            positive("filter.fault_sigma_m", fl.fault_sigma_m)?;
+        params.tracker.filter.fault.max_duration_s =
+            positive("filter.fault_after_s", fl.fault_after_s)?;
+        Ok(params)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn an_empty_file_gives_the_defaults() {
+        let params = RobotConfig::from_toml_str("", "robot.toml")
+            .unwrap()
+            .to_params("robot.toml")
+            .unwrap();
+        assert_eq!(params, FollowerParams::default());
+    }
+
+    #[test]
+    fn the_shipped_config_file_is_the_defaults() {
+        let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../config/robot.toml");
+        let params = RobotConfig::load(&path)
+            .unwrap()
+            .to_params("robot.toml")
+            .unwrap();
+        assert_eq!(params, FollowerParams::default());
+    }
+
+    #[test]
+    fn unknown_keys_and_bad_values_name_the_key() {
+        let err = RobotConfig::from_toml_str("[limits]\nmax_sped_m_s = 1.0\n", "robot.toml")
+            .unwrap_err()
+            .to_string();
+        assert!(
+            err.contains("robot.toml") && err.contains("max_sped_m_s"),
+            "{err}"
+        );
+        let err = RobotConfig::from_toml_str("[limits]\nmax_speed_m_s = \"fast\"\n", "robot.toml")
+            .unwrap_err()
+            .to_string();
+        assert!(err.contains("max_speed_m_s"), "{err}");
+        let cfg =
+            RobotConfig::from_toml_str("[limits]\nmax_speed_m_s = -1.0\n", "robot.toml").unwrap();
+        let err = cfg.to_params("robot.toml").unwrap_err().to_string();
+        assert!(
+            err.contains("limits.max_speed_m_s") && err.contains("-1"),
+            "{err}"
+        );
+        let cfg =
+            RobotConfig::from_toml_str("[recognition]\nmode = \"magic\"\n", "robot.toml").unwrap();
+        assert!(
+            cfg.to_params("robot.toml")
+                .unwrap_err()
+                .to_string()
+                .contains("recognition.mode")
+        );
+        let cfg =
+            RobotConfig::from_toml_str("[mounting]\ncamera_pitch_down_rad = nan\n", "robot.toml")
+                .unwrap();
+        assert!(
+            cfg.to_params("robot.toml")
+                .unwrap_err()
+                .to_string()
+                .contains("camera_pitch_down_rad")
+        );
+    }
+}
