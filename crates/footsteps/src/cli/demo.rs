@@ -93,8 +93,10 @@ pub fn run(args: DemoArgs) -> anyhow::Result<()> {
     } else {
         Some(load_identifier(args.json)?)
     };
+    let params = load_params(args.config.as_deref())?;
     let options = RunOptions {
         seed: args.seed.unwrap_or(scenario.seed),
+        params,
         ..RunOptions::default()
     };
     let bar = progress_bar(!args.json);

@@ -105,6 +105,7 @@ pub fn run(args: EvalArgs) -> anyhow::Result<()> {
             };
             let options = RunOptions {
                 seed,
+                params: params.clone(),
                 keep_traces: false,
                 ..RunOptions::default()
             };
