@@ -75,16 +75,31 @@ impl ErrorStats {
     /// counted as samples and make every statistic non-finite, so they cannot hide.
     pub fn from_errors(errors: &[f64]) -> Self {
         if errors.is_empty() {
-            return Self { samples: 0, rms_m: 0.0, p95_m: 0.0, max_m: 0.0 };
+            return Self {
+                samples: 0,
+                rms_m: 0.0,
+                p95_m: 0.0,
+                max_m: 0.0,
+            };
         }
         if errors.iter().any(|e| !e.is_finite()) {
-            return Self { samples: errors.len(), rms_m: f64::NAN, p95_m: f64::NAN, max_m: f64::NAN };
+            return Self {
+                samples: errors.len(),
+                rms_m: f64::NAN,
+                p95_m: f64::NAN,
+                max_m: f64::NAN,
+            };
         }
         let rms = (errors.iter().map(|e| e * e).sum::<f64>() / errors.len() as f64).sqrt();
         let mut sorted = errors.to_vec();
         sorted.sort_by(f64::total_cmp);
         let rank = ((0.95 * sorted.len() as f64).ceil() as usize).clamp(1, sorted.len());
-        Self { samples: errors.len(), rms_m: rms, p95_m: sorted[rank - 1], max_m: sorted[sorted.len() - 1] }
+        Self {
+            samples: errors.len(),
+            rms_m: rms,
+            p95_m: sorted[rank - 1],
+            max_m: sorted[sorted.len() - 1],
+        }
     }
 }
 
@@ -94,16 +109,29 @@ mod tests {
 
     #[test]
     fn distance_to_an_l_shaped_polyline() {
-        let path = [Point2::new(0.0, 0.0), Point2::new(10.0, 0.0), Point2::new(10.0, 10.0)];
+        let path = [
+            Point2::new(0.0, 0.0),
+            Point2::new(10.0, 0.0),
+            Point2::new(10.0, 10.0),
+        ];
         let mut hint = 0;
-        assert!((distance_to_polyline(Point2::new(5.0, 0.3), &path, &mut hint) - 0.3).abs() < 1e-12);
+        assert!(
+            (distance_to_polyline(Point2::new(5.0, 0.3), &path, &mut hint) - 0.3).abs() < 1e-12
+        );
         assert_eq!(hint, 0);
         // Inside the corner: nearer the second leg.
-        assert!((distance_to_polyline(Point2::new(9.0, 5.0), &path, &mut hint) - 1.0).abs() < 1e-12);
+        assert!(
+            (distance_to_polyline(Point2::new(9.0, 5.0), &path, &mut hint) - 1.0).abs() < 1e-12
+        );
         assert_eq!(hint, 1);
         // Cutting the corner is an error the metric must see.
-        assert!((distance_to_polyline(Point2::new(9.0, 1.0), &path, &mut hint) - 1.0).abs() < 1e-12);
-        assert_eq!(distance_to_polyline(Point2::ORIGIN, &[], &mut hint), f64::INFINITY);
+        assert!(
+            (distance_to_polyline(Point2::new(9.0, 1.0), &path, &mut hint) - 1.0).abs() < 1e-12
+        );
+        assert_eq!(
+            distance_to_polyline(Point2::ORIGIN, &[], &mut hint),
+            f64::INFINITY
+        );
     }
 
     #[test]
