@@ -240,3 +240,15 @@ fn sensor_roles_are_type_checked_and_cameras_assembled() {
         "{err}"
     );
 }
+
+#[test]
+fn fuzz_regression_schema_string_longer_than_the_file_is_an_error() {
+    // Found by libFuzzer: a schema record whose name claimed 3.5 GB made the `mcap`
+    // crate reserve that much memory before failing.
+    let err =
+        McapReader::open(testdata("fuzz_regressions/mcap_schema_huge_string.mcap")).unwrap_err();
+    assert!(
+        matches!(err, McapLogError::Format { .. }) && err.to_string().contains("claims"),
+        "{err}"
+    );
+}

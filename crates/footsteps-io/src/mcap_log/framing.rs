@@ -54,6 +54,70 @@ fn walk(
     Ok(pos)
 }
 
+const OP_SCHEMA: u8 = 0x03;
+const OP_CHANNEL: u8 = 0x04;
+const OP_ATTACHMENT: u8 = 0x09;
+const OP_METADATA: u8 = 0x0c;
+
+/// Skips a length-prefixed field (`width` = 4 or 8 length bytes) at `pos`, checking it
+/// fits in `body`; returns the position after it.
+fn skip_prefixed(body: &[u8], pos: usize, width: usize, what: &str) -> Result<usize, String> {
+    let len = match width {
+        4 => u32_at(body, pos).map(u64::from),
+        _ => u64_at(body, pos),
+    }
+    .ok_or_else(|| format!("{what}: length cut short"))?;
+    let start = pos + width;
+    let left = (body.len() - start.min(body.len())) as u64;
+    if len > left {
+        return Err(format!(
+            "{what} claims {len} bytes, only {left} left in its record"
+        ));
+    }
+    Ok(start + len as usize)
+}
+
+/// Checks a string map: a u32 byte length, then key/value strings filling it exactly.
+fn skip_map(body: &[u8], pos: usize, what: &str) -> Result<usize, String> {
+    let end = skip_prefixed(body, pos, 4, what)?;
+    let map = &body[pos + 4..end];
+    let mut p = 0;
+    while p < map.len() {
+        p = skip_prefixed(map, p, 4, what)?;
+        p = skip_prefixed(map, p, 4, what)?;
+    }
+    Ok(end)
+}
+
+/// Checks the length-prefixed fields of the records whose lengths the `mcap` crate
+/// would trust when allocating (schema, channel, attachment and metadata records).
+fn check_fields(opcode: u8, body: &[u8], offset: usize) -> Result<(), String> {
+    let at = |e: String| format!("record 0x{opcode:02x} at byte {offset}: {e}");
+    match opcode {
+        OP_SCHEMA => {
+            let p = skip_prefixed(body, 2, 4, "schema name").map_err(at)?;
+            let p = skip_prefixed(body, p, 4, "schema encoding").map_err(at)?;
+            skip_prefixed(body, p, 4, "schema data").map_err(at)?;
+        }
+        OP_CHANNEL => {
+            let p = skip_prefixed(body, 4, 4, "channel topic").map_err(at)?;
+            let p = skip_prefixed(body, p, 4, "channel message encoding").map_err(at)?;
+            skip_map(body, p, "channel metadata").map_err(at)?;
+        }
+        OP_ATTACHMENT => {
+            let p = skip_prefixed(body, 16, 4, "attachment name").map_err(at)?;
+            let p = skip_prefixed(body, p, 4, "attachment media type").map_err(at)?;
+            skip_prefixed(body, p, 8, "attachment data").map_err(at)?;
+        }
+        OP_METADATA => {
+            let p = skip_prefixed(body, 0, 4, "metadata name").map_err(at)?;
+            skip_map(body, p, "metadata map").map_err(at)?;
+        }
+        _ => {}
+    }
+    Ok(())
+}
+
 /// Checks a chunk body: fixed fields, then (when uncompressed) the records inside.
 fn check_chunk(body: &[u8], offset: usize) -> Result<(), String> {
     let bad = |what: &str| format!("chunk at byte {offset}: {what}");
@@ -97,6 +161,9 @@ pub(crate) fn check(bytes: &[u8]) -> Result<(), String> {
         |opcode, body, offset| {
             match opcode {
                 OP_CHUNK => check_chunk(body, offset)?,
+                OP_SCHEMA | OP_CHANNEL | OP_ATTACHMENT | OP_METADATA => {
+                    check_fields(opcode, body, offset)?
+                }
                 OP_FOOTER => {
                     footer_seen = true;
                     return Ok(true);
@@ -136,5 +203,15 @@ mod tests {
         b.push(0x01);
         b.extend_from_slice(&u64::MAX.to_le_bytes());
         assert!(check(&b).unwrap_err().contains("claims"));
+    }
+
+    #[test]
+    fn a_schema_name_longer_than_its_record_is_refused() {
+        // Schema record: id 1, name length 0xffff_fff0 with 3 bytes behind it.
+        let mut body = 1u16.to_le_bytes().to_vec();
+        body.extend_from_slice(&0xffff_fff0u32.to_le_bytes());
+        body.extend_from_slice(b"abc");
+        let err = check_fields(OP_SCHEMA, &body, 8).unwrap_err();
+        assert!(err.contains("schema name claims 4294967280 bytes"), "{err}");
     }
 }
