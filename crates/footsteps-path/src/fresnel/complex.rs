@@ -26,9 +26,9 @@ impl Complex {
         Self { re: c, im: s }
     }
 
-    /// The modulus.
-    pub fn abs(self) -> f64 {
-        self.re.hypot(self.im)
+    /// `|re| + |im|`: a cheap norm for convergence tests (`abs` calls the slow `hypot`).
+    pub fn norm1(self) -> f64 {
+        self.re.abs() + self.im.abs()
     }
 
     /// Multiplies by a real number.

@@ -43,6 +43,26 @@ const SERIES_EPS: f64 = 1e-17;
 /// The most terms of the small-`a` series (`(1/2)^16 / 16! ≈ 7e-19`).
 const MAX_A_TERMS: usize = 16;
 
+/// `1/m` for the recursions' indices (a division costs ~10× a multiplication).
+const RECIPROCALS: [f64; 512] = {
+    let mut r = [0.0; 512];
+    let mut m = 1;
+    while m < 512 {
+        r[m] = 1.0 / m as f64;
+        m += 1;
+    }
+    r
+};
+
+/// `1/m`, from the table when it holds `m`.
+fn recip(m: usize) -> f64 {
+    if m < RECIPROCALS.len() {
+        RECIPROCALS[m]
+    } else {
+        1.0 / m as f64
+    }
+}
+
 /// The Fresnel integrals `(C(x), S(x)) = ∫₀ˣ (cos, sin)(π t²/2) dt`.
 pub fn fresnel_cs(x: f64) -> (f64, f64) {
     if !x.is_finite() {
@@ -71,7 +91,7 @@ fn fresnel_series(x: f64) -> (f64, f64) {
         term = term.mul_i().scale(z / k as f64);
         let contribution = term.scale(1.0 / (2 * k + 1) as f64);
         sum = sum + contribution;
-        if contribution.abs() < SERIES_EPS * sum.abs() {
+        if contribution.norm1() < SERIES_EPS * sum.norm1() {
             break;
         }
     }
@@ -115,17 +135,17 @@ fn fresnel_continued_fraction(x: f64) -> (f64, f64) {
     for n in 1..500 {
         let a = 0.5 * n as f64;
         d = z + d.scale(a);
-        if d.abs() < 1e-300 {
+        if d.norm1() < 1e-300 {
             d = tiny;
         }
         d = d.recip();
         c = z + c.recip().scale(a);
-        if c.abs() < 1e-300 {
+        if c.norm1() < 1e-300 {
             c = tiny;
         }
         let delta = c * d;
         f = f * delta;
-        if (delta - Complex::new(1.0, 0.0)).abs() < 1e-16 {
+        if (delta - Complex::new(1.0, 0.0)).norm1() < 1e-16 {
             break;
         }
     }
@@ -198,7 +218,7 @@ fn a_terms(a: f64) -> usize {
     let mut n = 0;
     while n < MAX_A_TERMS && term > SERIES_EPS {
         n += 1;
-        term *= h / n as f64;
+        term *= h * recip(n);
     }
     n
 }
@@ -231,15 +251,15 @@ fn moments(b: f64, out: &mut [Complex]) {
     let mut decay = 1.0;
     while decay > SERIES_EPS && top < m_max + 400 {
         top += 1;
-        decay *= abs_b / top as f64;
+        decay *= abs_b * recip(top);
     }
     let mut value = Complex::ZERO;
     for m in (m_max + 1..=top).rev() {
-        value = (eb - value.mul_i().scale(b)).scale(1.0 / m as f64);
+        value = (eb - value.mul_i().scale(b)).scale(recip(m));
     }
     out[m_max] = value;
     for m in (forward_top + 2..=m_max).rev() {
-        out[m - 1] = (eb - out[m].mul_i().scale(b)).scale(1.0 / m as f64);
+        out[m - 1] = (eb - out[m].mul_i().scale(b)).scale(recip(m));
     }
 }
 
@@ -255,7 +275,7 @@ fn small_a(a: f64, b: f64) -> [Complex; 3] {
         for (k, o) in out.iter_mut().enumerate() {
             *o = *o + coef * m[k + 2 * n];
         }
-        coef = coef.mul_i().scale(0.5 * a / (n + 1) as f64);
+        coef = coef.mul_i().scale(0.5 * a * recip(n + 1));
     }
     out
 }
@@ -270,7 +290,7 @@ fn small_a_k0(a: f64, b: f64) -> Complex {
     let mut coef = Complex::new(1.0, 0.0);
     for n in 0..=n_terms {
         out = out + coef * m[2 * n];
-        coef = coef.mul_i().scale(0.5 * a / (n + 1) as f64);
+        coef = coef.mul_i().scale(0.5 * a * recip(n + 1));
     }
     out
 }
