@@ -252,3 +252,16 @@ fn fuzz_regression_schema_string_longer_than_the_file_is_an_error() {
         "{err}"
     );
 }
+
+#[test]
+fn fuzz_regression_schema_string_inside_a_chunk_is_an_error() {
+    // Found by libFuzzer: the same oversized schema name, inside an uncompressed chunk.
+    let err = McapReader::open(testdata(
+        "fuzz_regressions/mcap_chunk_schema_huge_string.mcap",
+    ))
+    .unwrap_err();
+    assert!(
+        matches!(err, McapLogError::Format { .. }) && err.to_string().contains("claims"),
+        "{err}"
+    );
+}

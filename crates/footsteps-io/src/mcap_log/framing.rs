@@ -144,7 +144,10 @@ fn check_chunk(body: &[u8], offset: usize) -> Result<(), String> {
     walk(
         &body[records_start..],
         offset + RECORD_HEADER + records_start,
-        |_, _, _| Ok(false),
+        |op, inner, at| {
+            check_fields(op, inner, at)?;
+            Ok(false)
+        },
     )
     .map(|_| ())
 }
