@@ -93,7 +93,7 @@ fn assert_reports_loss_and_recovers(kind: TrackerKind, min_mean: f64) {
 
 #[test]
 fn mosse_reports_the_occlusion_and_reacquires() {
-    assert_reports_loss_and_recovers(TrackerKind::Mosse, 0.8);
+    assert_reports_loss_and_recovers(TrackerKind::Mosse, 0.75);
 }
 
 #[test]

@@ -99,6 +99,7 @@ impl Default for CsrtParams {
                 reference_rate: 0.05,
                 search_growth: 0.05,
                 search_max: 0.5,
+                lost_decay: 0.98,
                 predict_frames: 40,
             },
         }

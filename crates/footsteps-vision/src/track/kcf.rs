@@ -69,12 +69,13 @@ impl Default for KcfParams {
             loss: LossParams {
                 lost_ratio: 0.45,
                 lost_min: 4.0,
-                update_ratio: 0.65,
+                update_ratio: 0.75,
                 reacquire_ratio: 0.3,
-                reacquire_min: 6.0,
+                reacquire_min: 9.0,
                 reference_rate: 0.05,
                 search_growth: 0.05,
                 search_max: 0.5,
+                lost_decay: 0.98,
                 predict_frames: 40,
             },
         }

@@ -15,7 +15,10 @@
 //! * while lost, the tracker searches candidate windows around where constant-velocity
 //!   motion would have taken the target, on a ring that grows with the frames lost, and
 //!   re-acquires the best candidate once its confidence is back above
-//!   `reacquire_ratio · reference` (a hysteresis above the loss threshold).
+//!   `reacquire_ratio · reference` and `reacquire_min`. The reference decays by
+//!   `lost_decay` per lost frame: the frozen model fits the target less and less well
+//!   as its appearance changes, so the bar is lowered slowly (never at once, which
+//!   would let the first clutter that looks a little like the target in).
 
 /// Loss-detection thresholds, shared by MOSSE, KCF and CSRT (each has its defaults).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -27,7 +30,7 @@ pub struct LossParams {
     pub lost_min: f64,
     /// The model learns only at or above this fraction of the reference (dimensionless).
     pub update_ratio: f64,
-    /// Re-acquired at or above this fraction of the reference confidence (> `lost_ratio`).
+    /// Re-acquired at or above this fraction of the pre-loss reference confidence.
     pub reacquire_ratio: f64,
     /// Re-acquired only at or above this absolute confidence (PSR units).
     pub reacquire_min: f64,
@@ -37,6 +40,8 @@ pub struct LossParams {
     pub search_growth: f64,
     /// Largest search radius while lost, in window sizes (dimensionless).
     pub search_max: f64,
+    /// Factor on the reference confidence per lost frame (0–1, e.g. 0.98).
+    pub lost_decay: f64,
     /// Frames without re-acquisition after which the constant-velocity prediction is
     /// no longer extrapolated (the search then stays centred where it got to).
     pub predict_frames: u32,
@@ -125,6 +130,9 @@ impl LossMonitor {
         h: f64,
     ) -> Vec<(f64, f64)> {
         self.frames_lost += 1;
+        if let Some(r) = self.reference.as_mut() {
+            *r *= p.lost_decay;
+        }
         let k = self.frames_lost.min(p.predict_frames) as f64;
         let (pcx, pcy) = (cx + self.velocity.0 * k, cy + self.velocity.1 * k);
         let radius = (p.search_growth * self.frames_lost as f64).min(p.search_max);
@@ -179,6 +187,7 @@ mod tests {
             reference_rate: 0.1,
             search_growth: 0.25,
             search_max: 1.0,
+            lost_decay: 1.0,
             predict_frames: 30,
         }
     }

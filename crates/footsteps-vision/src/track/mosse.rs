@@ -46,7 +46,7 @@ pub struct MosseParams {
     /// it follow larger motions (the every-second-frame tennis clip needs it), at the
     /// cost of a larger template.
     pub padding: f64,
-    /// Largest template area (samples², default 16 384); larger boxes are downsampled.
+    /// Largest template area (samples², default 12 000); larger windows are downsampled.
     pub max_template_area: usize,
     /// Half-size of the window excluded around the peak when computing the PSR
     /// (samples, default 5: Bolme's 11 × 11).
@@ -66,7 +66,7 @@ impl Default for MosseParams {
             max_scale: 0.05,
             seed: 0,
             padding: 0.5,
-            max_template_area: 16_384,
+            max_template_area: 12_000,
             psr_exclusion: 5,
             loss: LossParams {
                 lost_ratio: 0.45,
@@ -77,6 +77,7 @@ impl Default for MosseParams {
                 reference_rate: 0.05,
                 search_growth: 0.1,
                 search_max: 1.0,
+                lost_decay: 0.98,
                 predict_frames: 40,
             },
         }
@@ -130,12 +131,36 @@ impl Mosse {
     }
 }
 
+/// `ln(1 + x)` for grey levels 0–255, tabulated every 1/16 for linear interpolation
+/// (error below 1e-3; `f32::ln` per pixel was the largest cost of an update).
+fn log_table() -> &'static [f32; LOG_TABLE_LEN] {
+    static TABLE: std::sync::OnceLock<[f32; LOG_TABLE_LEN]> = std::sync::OnceLock::new();
+    TABLE.get_or_init(|| {
+        let mut t = [0.0f32; LOG_TABLE_LEN];
+        for (i, v) in t.iter_mut().enumerate() {
+            *v = (1.0 + i as f32 / LOG_TABLE_STEPS).ln();
+        }
+        t
+    })
+}
+
+const LOG_TABLE_STEPS: f32 = 16.0;
+const LOG_TABLE_LEN: usize = 256 * 16 + 2;
+
+fn log1p_grey(x: f32, table: &[f32; LOG_TABLE_LEN]) -> f32 {
+    let u = (x * LOG_TABLE_STEPS).clamp(0.0, (LOG_TABLE_LEN - 2) as f32);
+    let i = u as usize;
+    let f = u - i as f32;
+    table[i] + (table[i + 1] - table[i]) * f
+}
+
 /// Log transform, zero mean, unit variance, cosine window, in place.
 fn preprocess(patch: &mut [f32], window: &[f32]) {
     let n = patch.len() as f32;
+    let table = log_table();
     let mut sum = 0.0f32;
     for v in patch.iter_mut() {
-        *v = (*v + 1.0).ln();
+        *v = log1p_grey(*v, table);
         sum += *v;
     }
     let mean = sum / n;
@@ -202,7 +227,7 @@ impl State {
 
     fn refresh_filter(&mut self) {
         for ((h, a), b) in self.filter.iter_mut().zip(&self.a).zip(&self.b) {
-            *h = a / (b.re + self.lambda);
+            *h = a * (1.0 / (b.re + self.lambda));
         }
     }
 
@@ -379,5 +404,19 @@ impl ImageTracker for Mosse {
 
     fn name(&self) -> &'static str {
         "mosse"
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn tabulated_log_is_close() {
+        let t = log_table();
+        for i in 0..=2550 {
+            let x = i as f32 * 0.1;
+            assert!((log1p_grey(x, t) - (1.0 + x).ln()).abs() < 1e-3, "{x}");
+        }
     }
 }

@@ -47,6 +47,7 @@ fn axis_taps(
 pub struct Sampler {
     xs: Vec<(usize, usize, f32)>,
     ys: Vec<(usize, usize, f32)>,
+    row: Vec<f32>,
 }
 
 impl Sampler {
@@ -105,19 +106,32 @@ impl Sampler {
         axis_taps(region.cy, region.h, out_h, frame.height(), &mut self.ys);
         let stride = frame.width() as usize * 3;
         let raw = frame.as_raw();
-        let luma = |row: &[u8], x: usize| -> f32 {
-            0.299 * row[3 * x] as f32
-                + 0.587 * row[3 * x + 1] as f32
-                + 0.114 * row[3 * x + 2] as f32
+        // The source columns the taps touch; taps are monotonic in x.
+        let (lo, hi) = match (self.xs.first(), self.xs.last()) {
+            (Some(a), Some(b)) => (a.0, b.1),
+            _ => return,
         };
+        let span = hi - lo + 1;
+        self.row.resize(span, 0.0);
         for (j, &(y0, y1, fy)) in self.ys.iter().enumerate() {
-            let row0 = &raw[y0 * stride..(y0 + 1) * stride];
-            let row1 = &raw[y1 * stride..(y1 + 1) * stride];
+            // Vertical blend first, once per source column, then the horizontal taps:
+            // each source pixel's luma is computed once per output row, not per tap.
+            let row0 = &raw[y0 * stride + 3 * lo..y0 * stride + 3 * (hi + 1)];
+            let row1 = &raw[y1 * stride + 3 * lo..y1 * stride + 3 * (hi + 1)];
+            for ((v, a), b) in self
+                .row
+                .iter_mut()
+                .zip(row0.chunks_exact(3))
+                .zip(row1.chunks_exact(3))
+            {
+                let la = 0.299 * a[0] as f32 + 0.587 * a[1] as f32 + 0.114 * a[2] as f32;
+                let lb = 0.299 * b[0] as f32 + 0.587 * b[1] as f32 + 0.114 * b[2] as f32;
+                *v = la + (lb - la) * fy;
+            }
             let out_row = &mut out[j * out_w..(j + 1) * out_w];
             for (o, &(x0, x1, fx)) in out_row.iter_mut().zip(&self.xs) {
-                let top = luma(row0, x0) + (luma(row0, x1) - luma(row0, x0)) * fx;
-                let bot = luma(row1, x0) + (luma(row1, x1) - luma(row1, x0)) * fx;
-                *o = top + (bot - top) * fy;
+                let (a, b) = (self.row[x0 - lo], self.row[x1 - lo]);
+                *o = a + (b - a) * fx;
             }
         }
     }
