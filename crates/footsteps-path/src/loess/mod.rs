@@ -178,8 +178,11 @@ fn local_fit(
 ) -> Option<f64> {
     let mut sum = 0.0;
     let mut nonzero = 0;
+    // Multiplying by reciprocals instead of dividing (statsmodels divides) changes results
+    // by an ulp or so and makes the inner loop several times faster.
+    let inv_radius = 1.0 / radius;
     for ((w, &tj), &rj) in weights.iter_mut().zip(ts).zip(robust) {
-        let d = (tj - ti).abs() / radius;
+        let d = (tj - ti).abs() * inv_radius;
         let c = 1.0 - d * d * d;
         *w = c * c * c * rj;
         sum += *w;
@@ -189,8 +192,9 @@ fn local_fit(
         return None;
     }
     let mut mean_t = 0.0;
+    let inv_sum = 1.0 / sum;
     for (w, &tj) in weights.iter_mut().zip(ts) {
-        *w /= sum;
+        *w *= inv_sum;
         mean_t += *w * tj;
     }
     let mut var_t = 0.0;
