@@ -272,7 +272,7 @@ impl Follower {
             });
             self.fusion_state = state;
         }
-        let estimate = update.estimate.clone();
+        let estimate = update.estimate;
         if let Some(estimate) = &estimate
             && state.is_tracking()
             && !estimate.fault

@@ -102,7 +102,7 @@ pub fn run_pipeline(
     let wall = std::time::Instant::now();
     let mut sim = Simulator::new(scenario, options.seed)?;
     let mut params = options.params.clone();
-    let mounts = sim.mounts().clone();
+    let mounts = *sim.mounts();
     params.mounting = SensorMounting {
         robot_from_lidar: mounts.robot_from_lidar,
         lidar_from_camera: mounts.lidar_from_camera,
