@@ -11,8 +11,8 @@
 //! continuity and the free end is natural). It holds to the extent that appending a point
 //! no longer moves θ_{w+1}: the influence of the end decays geometrically along a
 //! clothoid spline (like a cubic spline's, about ×0.27 per node), so with the default
-//! `W = 12` the curvature jump at frozen nodes stays around 1e-7 1/m on walking paths
-//! (measured in the tests), far below what a controller can feel.
+//! `W = 12` the curvature jump at frozen nodes is about 1.6e-6 1/m on a walk with
+//! |κ| ≤ 1.25 1/m (4e-3 at W = 6, 8e-9 at W = 16), far below what a controller can feel.
 
 use super::newton::fit_spline;
 use super::{SplineEnds, SplineParams, validate_points};
