@@ -265,3 +265,14 @@ fn fuzz_regression_schema_string_inside_a_chunk_is_an_error() {
         "{err}"
     );
 }
+
+#[test]
+fn fuzz_regression_header_string_longer_than_the_file_is_an_error() {
+    // Found by libFuzzer: the file header's profile string claimed 2.2 GB.
+    let err =
+        McapReader::open(testdata("fuzz_regressions/mcap_header_huge_string.mcap")).unwrap_err();
+    assert!(
+        matches!(err, McapLogError::Format { .. }) && err.to_string().contains("claims"),
+        "{err}"
+    );
+}

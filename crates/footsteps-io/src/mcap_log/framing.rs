@@ -89,31 +89,84 @@ fn skip_map(body: &[u8], pos: usize, what: &str) -> Result<usize, String> {
     Ok(end)
 }
 
-/// Checks the length-prefixed fields of the records whose lengths the `mcap` crate
-/// would trust when allocating (schema, channel, attachment and metadata records).
+/// One field of a record body, as far as its length matters.
+#[derive(Clone, Copy)]
+enum Field {
+    /// A fixed number of bytes.
+    Fixed(usize),
+    /// A u32-prefixed string.
+    Str(&'static str),
+    /// A u32-prefixed byte block (byte arrays, and maps whose entries are fixed-size).
+    Block(&'static str),
+    /// A u64-prefixed byte block.
+    Block64(&'static str),
+    /// A u32-prefixed map of string pairs.
+    StrMap(&'static str),
+}
+
+/// The layout of each record type whose lengths the `mcap` crate would trust when
+/// allocating (the MCAP specification's record table).
+fn layout(opcode: u8) -> &'static [Field] {
+    use Field::*;
+    match opcode {
+        0x01 => &[Str("header profile"), Str("header library")],
+        OP_SCHEMA => &[
+            Fixed(2),
+            Str("schema name"),
+            Str("schema encoding"),
+            Block("schema data"),
+        ],
+        OP_CHANNEL => &[
+            Fixed(4),
+            Str("channel topic"),
+            Str("channel message encoding"),
+            StrMap("channel metadata"),
+        ],
+        0x07 => &[Fixed(2), Block("message index records")],
+        0x08 => &[
+            Fixed(32),
+            Block("chunk index offsets"),
+            Fixed(8),
+            Str("chunk index compression"),
+            Fixed(16),
+        ],
+        OP_ATTACHMENT => &[
+            Fixed(16),
+            Str("attachment name"),
+            Str("attachment media type"),
+            Block64("attachment data"),
+        ],
+        0x0a => &[
+            Fixed(40),
+            Str("attachment index name"),
+            Str("attachment index media type"),
+        ],
+        0x0b => &[Fixed(42), Block("statistics channel counts")],
+        OP_METADATA => &[Str("metadata name"), StrMap("metadata map")],
+        0x0d => &[Fixed(16), Str("metadata index name")],
+        _ => &[],
+    }
+}
+
+/// Checks the length-prefixed fields of one record against its body.
 fn check_fields(opcode: u8, body: &[u8], offset: usize) -> Result<(), String> {
     let at = |e: String| format!("record 0x{opcode:02x} at byte {offset}: {e}");
-    match opcode {
-        OP_SCHEMA => {
-            let p = skip_prefixed(body, 2, 4, "schema name").map_err(at)?;
-            let p = skip_prefixed(body, p, 4, "schema encoding").map_err(at)?;
-            skip_prefixed(body, p, 4, "schema data").map_err(at)?;
-        }
-        OP_CHANNEL => {
-            let p = skip_prefixed(body, 4, 4, "channel topic").map_err(at)?;
-            let p = skip_prefixed(body, p, 4, "channel message encoding").map_err(at)?;
-            skip_map(body, p, "channel metadata").map_err(at)?;
-        }
-        OP_ATTACHMENT => {
-            let p = skip_prefixed(body, 16, 4, "attachment name").map_err(at)?;
-            let p = skip_prefixed(body, p, 4, "attachment media type").map_err(at)?;
-            skip_prefixed(body, p, 8, "attachment data").map_err(at)?;
-        }
-        OP_METADATA => {
-            let p = skip_prefixed(body, 0, 4, "metadata name").map_err(at)?;
-            skip_map(body, p, "metadata map").map_err(at)?;
-        }
-        _ => {}
+    let mut p = 0usize;
+    for field in layout(opcode) {
+        p = match *field {
+            Field::Fixed(n) => {
+                if p + n > body.len() {
+                    return Err(at(format!(
+                        "{} bytes, too short for its fixed fields",
+                        body.len()
+                    )));
+                }
+                p + n
+            }
+            Field::Str(what) | Field::Block(what) => skip_prefixed(body, p, 4, what).map_err(at)?,
+            Field::Block64(what) => skip_prefixed(body, p, 8, what).map_err(at)?,
+            Field::StrMap(what) => skip_map(body, p, what).map_err(at)?,
+        };
     }
     Ok(())
 }
@@ -164,14 +217,11 @@ pub(crate) fn check(bytes: &[u8]) -> Result<(), String> {
         |opcode, body, offset| {
             match opcode {
                 OP_CHUNK => check_chunk(body, offset)?,
-                OP_SCHEMA | OP_CHANNEL | OP_ATTACHMENT | OP_METADATA => {
-                    check_fields(opcode, body, offset)?
-                }
                 OP_FOOTER => {
                     footer_seen = true;
                     return Ok(true);
                 }
-                _ => {}
+                _ => check_fields(opcode, body, offset)?,
             }
             Ok(false)
         },
