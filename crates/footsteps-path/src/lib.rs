@@ -6,13 +6,26 @@
 //!   (every estimate)    (moved > 5 cm?)  (incremental tail)   (uniform waypoints)      (ClothoidPath)
 //! ```
 //!
+//! [`PathReconstructor`] runs the whole chain on a stream of positions; each stage is also
+//! usable alone:
+//!
+//! - [`Recorder`]: keeps a position only if the leader moved more than a threshold.
+//! - [`lowess`] / [`lowess_xy`]: batch LOWESS exactly as statsmodels computes it (delta = 0);
+//!   [`IncrementalLoess`]: a fixed-cost streaming form (what it equals is documented there).
+//! - [`Resampler`]: waypoints at a uniform arc-length spacing; emitted ones never move.
+//! - [`fit_g1`]: the G1 Hermite clothoid between two poses (Bertolazzi & Frego 2015), with
+//!   analytic derivatives ([`fit_g1_with_derivatives`]).
+//! - [`fit_spline`]: the G2 clothoid spline (Bertolazzi & Frego 2018) with end conditions
+//!   [`SplineEnds`] (P1 clamped, P2 cyclic, free natural end); [`IncrementalSpline`]
+//!   re-solves only a window at the growing end.
 //! - [`ClothoidSegment`]: one clothoid arc, heading quadratic and curvature linear in arc length.
 //! - [`ClothoidPath`]: a chain of segments with queries at arc length `s` (pose, curvature,
 //!   remaining length, max curvature ahead) and [`ClothoidPath::project`] (closest point,
 //!   signed lateral and heading errors) for the path follower.
-//! - [`fit_g1`]: the G1 Hermite clothoid between two poses (Bertolazzi & Frego 2015).
+//! - [`PathFile`]: versioned JSON path files with frame, time and map id (teach and repeat).
 //! - [`fresnel_cs`], [`generalized_fresnel`]: the Fresnel integrals the clothoids need.
 //!
+//! Errors are [`PathError`] values naming the offending input; nothing here panics on input.
 //! Units are SI: metres, radians, 1/m for curvature, 1/m² for its rate.
 
 mod clothoid;

@@ -38,6 +38,8 @@ impl ClothoidPath {
     ///   `2·d + 1 m` of `s_prev`, where `d` is the distance from the pose to the point at
     ///   `s_prev`. A follower passes its previous `s`: the cost is O(log n + window) and
     ///   the projection cannot jump to another branch of a self-crossing path.
+    ///
+    /// A non-finite pose gives NaN errors and distance (check `distance.is_finite()`).
     pub fn project(&self, pose: Pose2, hint: Option<f64>) -> Projection {
         let q = pose.position();
         let (lo, hi) = match hint {

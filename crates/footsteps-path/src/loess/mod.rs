@@ -39,8 +39,9 @@ impl Default for LoessParams {
 
 /// The neighbour count statsmodels uses: `int(frac·n + 1e-10)` clipped to `[2, n]`.
 pub fn neighbour_count(frac: f64, n: usize) -> usize {
+    // `as usize` truncates like Python's int() for the non-negative values used here.
     let k = (frac * n as f64 + 1e-10) as usize;
-    k.clamp(2, n.max(2)).min(n.max(1))
+    k.max(2).min(n)
 }
 
 /// Smooths `y(t)` (statsmodels `lowess(y, t, frac, it, delta=0)`); `t` strictly increasing.
