@@ -103,7 +103,7 @@ pub enum PathError {
     /// A path file ends early (cut off while writing or copying).
     #[error("path file {path} is truncated (line {line}, column {column})")]
     Truncated {
-        /// The file (or "<memory>").
+        /// The file, or the origin name given to `PathFile::from_json`.
         path: PathBuf,
         /// Line where the data ended.
         line: usize,
@@ -113,7 +113,7 @@ pub enum PathError {
     /// A path file is not valid JSON or does not have the documented fields.
     #[error("path file {path} is corrupt at line {line}, column {column}: {message}")]
     Corrupt {
-        /// The file (or "<memory>").
+        /// The file, or the origin name given to `PathFile::from_json`.
         path: PathBuf,
         /// Line of the error.
         line: usize,
@@ -125,7 +125,7 @@ pub enum PathError {
     /// A path file has a format version this build does not read.
     #[error("path file {path} has format version {found}, this build reads version {supported}")]
     WrongVersion {
-        /// The file (or "<memory>").
+        /// The file, or the origin name given to `PathFile::from_json`.
         path: PathBuf,
         /// The version in the file.
         found: u64,
