@@ -385,7 +385,11 @@ impl LeaderTracker {
                 (update.world_from_robot, Some(update))
             }
             (PoseSource::Map(localizer), None) => {
+                // No odometry yet: match the scan alone, and leave the odometry chain
+                // unanchored so that the first real odometry pose is not taken for a
+                // jump from the identity.
                 let update = localizer.update(Pose2::IDENTITY, scan)?;
+                localizer.reset(update.world_from_robot)?;
                 (update.world_from_robot, Some(update))
             }
             (PoseSource::Odometry { world_from_odom }, Some(odom)) => {

@@ -234,3 +234,74 @@ fn a_long_loss_raises_the_fault_with_the_default_gpb1_filter() {
     let (_, last) = long_loss(crate::filter::FilterMethod::Gpb1);
     assert!(last.fault, "{:?}", last.estimate);
 }
+
+#[test]
+fn scans_before_the_first_odometry_do_not_anchor_the_localiser_at_the_identity() {
+    use crate::localization::{LocalizerParams, MapLocalizer};
+    use footsteps_core::OccupancyGrid;
+    // A 6 m × 6 m walled room at 5 cm, the robot in its middle.
+    let (w, h) = (120u32, 120u32);
+    let cells = (0..w * h)
+        .map(|i| {
+            let (x, y) = (i % w, i / w);
+            if x < 2 || y < 2 || x >= w - 2 || y >= h - 2 {
+                100
+            } else {
+                0
+            }
+        })
+        .collect();
+    let grid = OccupancyGrid::new(0.05, Pose2::new(-3.0, -3.0, 0.0), w, h, cells).unwrap();
+    let start = Pose2::IDENTITY;
+    let loc = MapLocalizer::new(&grid, Pose2::IDENTITY, start, LocalizerParams::default()).unwrap();
+    let mut tr =
+        LeaderTracker::with_localizer(LeaderTrackerParams::default(), Pose2::IDENTITY, loc)
+            .unwrap();
+    let room_scan = |stamp| {
+        let n = 720;
+        let inc = std::f64::consts::TAU / n as f64;
+        let ranges = (0..n)
+            .map(|i| {
+                let d = Point2::from_angle(-std::f64::consts::PI + i as f64 * inc);
+                // Inner wall surfaces at ±2.9 m.
+                let tx = if d.x.abs() > 1e-9 {
+                    2.9 / d.x.abs()
+                } else {
+                    f64::INFINITY
+                };
+                let ty = if d.y.abs() > 1e-9 {
+                    2.9 / d.y.abs()
+                } else {
+                    f64::INFINITY
+                };
+                tx.min(ty) as f32
+            })
+            .collect();
+        LaserScan {
+            stamp,
+            angle_min: -std::f64::consts::PI,
+            angle_increment: inc,
+            range_min: 0.1,
+            range_max: 12.0,
+            ranges,
+        }
+    };
+    tr.on_scan(&room_scan(t(0.0))).unwrap();
+    // Odometry starts far from the identity (as a real odometry frame does).
+    tr.on_odometry(&Odometry::new(
+        t(0.05),
+        Pose2::new(37.7, 0.1, 2.0),
+        Twist::ZERO,
+    ))
+    .unwrap();
+    let update = tr.on_scan(&room_scan(t(0.1))).unwrap();
+    assert!(
+        update.world_from_robot.position().norm() < 0.02,
+        "{:?}",
+        update.world_from_robot
+    );
+    assert_eq!(
+        update.localization.unwrap().status,
+        crate::localization::LocalizationStatus::Matched
+    );
+}
