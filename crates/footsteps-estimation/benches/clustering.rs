@@ -9,9 +9,15 @@ use std::hint::black_box;
 /// A room (walls 4–6 m away) with four people (leg pairs), a pole and 5 % dropouts,
 /// seen by an 800-beam 270° scanner.
 fn scan() -> LaserScan {
-    let beams = 800;
-    let angle_min = -2.36;
-    let inc = 4.72 / (beams - 1) as f64;
+    room_scan(800, -2.36, 4.72 / 799.0)
+}
+
+/// The same room seen by an RPLidar A3: 1200 beams of 0.3° over the full circle.
+fn rplidar_scan() -> LaserScan {
+    room_scan(1200, -std::f64::consts::PI, 0.3f64.to_radians())
+}
+
+fn room_scan(beams: usize, angle_min: f64, inc: f64) -> LaserScan {
     let legs: Vec<(Point2, f64)> = [(2.0, 0.5), (3.0, -1.0), (1.5, -0.3), (4.0, 2.0)]
         .iter()
         .flat_map(|&(x, y)| {
@@ -75,6 +81,11 @@ fn bench_clustering(c: &mut Criterion) {
     );
     c.bench_function("cluster_800_beams", |b| {
         b.iter(|| clusterer.cluster(black_box(&scan)).unwrap())
+    });
+    let full = rplidar_scan();
+    let mut rplidar = LaserClusterer::new(ClusterParams::default()).unwrap();
+    c.bench_function("cluster_1200_beams_360deg", |b| {
+        b.iter(|| rplidar.cluster(black_box(&full)).unwrap())
     });
     let params = ClusterParams::default();
     c.bench_function("cluster_800_beams_cold", |b| {
