@@ -3,9 +3,10 @@
 //! robot chasing the leader with a naive pursuit law.
 //!
 //! Criterion's "elements" are simulated seconds, so its throughput line reads directly as
-//! the real-time factor.
+//! the real-time factor. Building the simulator (loading nothing, but resizing the
+//! appearance crops into the jitter bank) is measured separately.
 
-use criterion::{Criterion, Throughput, criterion_group, criterion_main};
+use criterion::{BatchSize, Criterion, Throughput, criterion_main};
 use footsteps_core::Twist;
 use footsteps_sim::{Scenario, Simulator};
 use std::hint::black_box;
@@ -21,12 +22,16 @@ fn scenario(duration_s: f64) -> Scenario {
     s
 }
 
-/// Runs the whole scenario; returns the number of messages (so nothing is optimised away).
-fn run(scenario: &Scenario) -> usize {
-    let mut sim = match Simulator::new(scenario, 1) {
+/// A fresh simulator (built outside the timed part: the crop bank's resizing is a one-off).
+fn build(scenario: &Scenario) -> Simulator {
+    match Simulator::new(scenario, 1) {
         Ok(s) => s,
         Err(e) => panic!("{e}"),
-    };
+    }
+}
+
+/// Runs the whole scenario; returns the number of messages (so nothing is optimised away).
+fn run(mut sim: Simulator) -> usize {
     let mut truth = sim.truth();
     let mut messages = 0;
     while !sim.is_finished() {
@@ -45,21 +50,35 @@ fn bench(c: &mut Criterion) {
     let mut group = c.benchmark_group("sim");
     group.sample_size(10);
     group.throughput(Throughput::Elements(60));
-    group.bench_function("hallway_60s_all_sensors", |b| b.iter(|| black_box(run(&s))));
+    let batched = |scenario: &Scenario| {
+        let scenario = scenario.clone();
+        move |b: &mut criterion::Bencher<'_>| {
+            b.iter_batched(
+                || build(&scenario),
+                |sim| black_box(run(sim)),
+                BatchSize::LargeInput,
+            )
+        }
+    };
+    group.bench_function("hallway_60s_all_sensors", batched(&s));
     let mut no_camera = s.clone();
     no_camera.sensors.camera.enabled = false;
-    group.bench_function("hallway_60s_lidar_odometry", |b| {
-        b.iter(|| black_box(run(&no_camera)))
-    });
+    group.bench_function("hallway_60s_lidar_odometry", batched(&no_camera));
     let mut physics = s.clone();
     physics.sensors.camera.enabled = false;
     physics.sensors.lidar.enabled = false;
     physics.sensors.odometry.enabled = false;
-    group.bench_function("hallway_60s_physics_only", |b| {
-        b.iter(|| black_box(run(&physics)))
-    });
+    group.bench_function("hallway_60s_physics_only", batched(&physics));
     group.finish();
+    c.bench_function("build_hallway_simulator", |b| {
+        b.iter(|| black_box(build(&s)))
+    });
 }
 
-criterion_group!(benches, bench);
+// The macro generates an undocumented `pub fn benches`.
+#[allow(missing_docs)]
+mod group {
+    criterion::criterion_group!(benches, super::bench);
+}
+use group::benches;
 criterion_main!(benches);

@@ -140,10 +140,12 @@ pub(crate) fn jittered(
             } else {
                 image::imageops::resize(&**crop, w, h, FilterType::Triangle)
             };
-            for px in img.pixels_mut() {
-                for c in px.0.iter_mut() {
-                    *c = (*c as f64 * b).round().clamp(0.0, 255.0) as u8;
-                }
+            // A lookup table: one multiplication per grey level, not per pixel.
+            let lut: Vec<u8> = (0..=255u32)
+                .map(|v| (v as f64 * b).round().clamp(0.0, 255.0) as u8)
+                .collect();
+            for c in img.iter_mut() {
+                *c = lut[*c as usize];
             }
             out.push(Arc::new(img));
         }

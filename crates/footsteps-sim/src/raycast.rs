@@ -5,7 +5,7 @@
 //! A scan therefore costs O(primitives + beams × depth complexity) instead of
 //! O(beams × primitives), which is what makes a 1200-beam, 20 Hz LIDAR cheap.
 
-use crate::geometry::{Circle, Segment, ray_circle, ray_segment};
+use crate::geometry::{Circle, Segment, ray_circle};
 use footsteps_core::{Point2, Pose2, angle_diff};
 use std::f64::consts::TAU;
 
@@ -114,11 +114,17 @@ impl BeamFan {
         let d = angle_diff(pb.angle(), a0);
         let (start, span) = if d >= 0.0 { (a0, d) } else { (a0 + d, -d) };
         let dirs = &self.dirs;
+        let e = pb - pa;
+        let numerator = pa.cross(e);
+        // Every beam inside the segment's angular extent meets it, so only the distance
+        // along the beam is needed: t = (pa × e) / (u × e), one division per beam.
         self.for_each_beam_in(start, span, |k| {
-            if let Some(t) = ray_segment(pa, pb, dirs[k])
-                && t < out[k]
-            {
-                out[k] = t;
+            let denom = dirs[k].cross(e);
+            if denom.abs() > 1e-15 {
+                let t = numerator / denom;
+                if t > 0.0 && t < out[k] {
+                    out[k] = t;
+                }
             }
         });
     }

@@ -379,8 +379,14 @@ impl Simulator {
         }
         // A contact lasts until the robot is clearly away from it, so that a robot pushing
         // against a wall reports one collision, not one per bounce.
-        let lingering = self.static_contacts(self.robot.pose, fp.inflated(CONTACT_MARGIN_M));
-        touching.extend(lingering.into_iter().filter(|c| self.contacts.contains(c)));
+        if self
+            .contacts
+            .iter()
+            .any(|c| !matches!(c, CollisionTarget::Person(_)))
+        {
+            let lingering = self.static_contacts(self.robot.pose, fp.inflated(CONTACT_MARGIN_M));
+            touching.extend(lingering.into_iter().filter(|c| self.contacts.contains(c)));
+        }
         self.odometry.integrate(self.robot.twist, self.dt);
         self.time = now;
 
@@ -434,14 +440,14 @@ impl Simulator {
             let mut people = Vec::with_capacity(1 + truth.pedestrians.len());
             people.push(truth.leader.clone());
             people.extend(truth.pedestrians.iter().cloned());
-            let scene = CameraScene {
-                world_from_robot: self.robot.pose,
-                mounts: &self.scenario.sensors.mounts,
-                people: &people,
-                map: &self.scenario.map,
-                obstacle_segments: &self.obstacle_segments,
-                obstacle_circles: &self.obstacle_circles,
-            };
+            let scene = CameraScene::new(
+                self.robot.pose,
+                &self.scenario.sensors.mounts,
+                &people,
+                &self.scenario.map,
+                &self.obstacle_segments,
+                &self.obstacle_circles,
+            );
             let (obs, labels) = self.camera.observe(now, &scene);
             messages.push(Message::People(obs));
             camera_truth.push(labels);

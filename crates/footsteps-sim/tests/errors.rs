@@ -55,8 +55,8 @@ fn non_finite_and_out_of_range_numbers_name_the_field_path() {
         "{ to = [6.0, 0.3], speed_m_s = nan }",
     );
     assert_names(&err, &["bad.toml", "leader.route[0].speed_m_s", "NaN"]);
-    let err = error_after("{ to = [12.0, -0.3] }", "{ to = [12.0, inf] }");
-    assert_names(&err, &["bad.toml", "leader.route[1].to[1]", "inf"]);
+    let err = error_after("{ to = [6.0, 0.3] }", "{ to = [6.0, inf] }");
+    assert_names(&err, &["bad.toml", "leader.route[0].to[1]", "inf"]);
     let err = error_after("duration_s = 40.0", "duration_s = -1.0");
     assert_names(&err, &["bad.toml", "duration_s", "-1"]);
     let err = error_after(

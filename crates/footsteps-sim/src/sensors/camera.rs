@@ -155,14 +155,49 @@ pub struct CameraTruth {
     pub missed: Vec<PersonId>,
 }
 
-/// What the camera looks at.
+/// What the camera looks at, with the frame's transforms computed once.
 pub(crate) struct CameraScene<'a> {
-    pub(crate) world_from_robot: Pose2,
-    pub(crate) mounts: &'a SensorMounts,
-    pub(crate) people: &'a [PersonTruth],
-    pub(crate) map: &'a SimMap,
-    pub(crate) obstacle_segments: &'a [Segment],
-    pub(crate) obstacle_circles: &'a [Circle],
+    people: &'a [PersonTruth],
+    map: &'a SimMap,
+    obstacle_segments: &'a [Segment],
+    obstacle_circles: &'a [Circle],
+    lidar_from_world: Pose2,
+    camera_from_lidar: footsteps_core::Isometry3,
+    lidar_height_m: f64,
+    camera_in_world: Point2,
+}
+
+impl<'a> CameraScene<'a> {
+    pub(crate) fn new(
+        world_from_robot: Pose2,
+        mounts: &SensorMounts,
+        people: &'a [PersonTruth],
+        map: &'a SimMap,
+        obstacle_segments: &'a [Segment],
+        obstacle_circles: &'a [Circle],
+    ) -> Self {
+        Self {
+            people,
+            map,
+            obstacle_segments,
+            obstacle_circles,
+            lidar_from_world: (world_from_robot * mounts.robot_from_lidar).inverse(),
+            camera_from_lidar: mounts.lidar_from_camera.inverse(),
+            lidar_height_m: mounts.lidar_height_m,
+            camera_in_world: mounts.camera_in_world(world_from_robot),
+        }
+    }
+
+    /// A world point at height `z_m` in the camera's optical frame.
+    fn to_camera(&self, point_in_world: Point2, z_m: f64) -> footsteps_core::Point3 {
+        let p = self.lidar_from_world * point_in_world;
+        self.camera_from_lidar
+            .transform_point(footsteps_core::Point3::new(
+                p.x,
+                p.y,
+                z_m - self.lidar_height_m,
+            ))
+    }
 }
 
 /// A person's projection before noise.
@@ -210,7 +245,7 @@ impl CameraModel {
     pub(crate) fn project(&self, scene: &CameraScene<'_>, i: usize) -> Option<Projection> {
         let person = &scene.people[i];
         let k = &self.intrinsics;
-        let cam = scene.mounts.camera_in_world(scene.world_from_robot);
+        let cam = scene.camera_in_world;
         let to_body = person.body - cam;
         let dist = to_body.norm();
         if dist < 1e-6 || dist > self.params.max_detection_range_m {
@@ -219,17 +254,11 @@ impl CameraModel {
         let view = to_body * (1.0 / dist);
         let left = Point2::new(-view.y, view.x);
         let r = person.body_radius_m;
-        let centre_mid = scene.mounts.world_to_camera(
-            scene.world_from_robot,
-            person.body,
-            0.5 * person.height_m,
-        );
+        let centre_mid = scene.to_camera(person.body, 0.5 * person.height_m);
         if centre_mid.z < 0.2 {
             return None;
         }
-        let px = |p: Point2, z: f64| {
-            k.project(scene.mounts.world_to_camera(scene.world_from_robot, p, z))
-        };
+        let px = |p: Point2, z: f64| k.project(scene.to_camera(p, z));
         let (ua, _) = px(person.body + left * r, 0.5 * person.height_m)?;
         let (ub, _) = px(person.body - left * r, 0.5 * person.height_m)?;
         let (_, v_top) = px(person.body, person.height_m)?;

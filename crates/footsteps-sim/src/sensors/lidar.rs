@@ -125,17 +125,35 @@ impl LidarModel {
             &mut self.scratch,
         );
         let p = &self.params;
+        let rng = &mut super::noise::BeamNoise::from_rng(&mut self.rng);
+        // Dropouts are a Bernoulli process along the beams: drawing the gap to the next one
+        // (geometric) costs one random number per dropout instead of one per beam.
+        let next_gap = |rng: &mut super::noise::BeamNoise| -> usize {
+            if p.dropout_probability <= 0.0 {
+                return usize::MAX;
+            }
+            if p.dropout_probability >= 1.0 {
+                return 0;
+            }
+            let u: f64 = rng.random::<f64>();
+            ((1.0 - u).ln() / (1.0 - p.dropout_probability).ln())
+                .floor()
+                .min(1e9) as usize
+        };
+        let mut gap = next_gap(rng);
         let ranges = self
             .scratch
             .iter()
             .map(|&r| {
-                if self.rng.random::<f64>() < p.dropout_probability {
+                if gap == 0 {
+                    gap = next_gap(rng);
                     return f32::NAN;
                 }
+                gap -= 1;
                 if !r.is_finite() {
                     return f32::INFINITY;
                 }
-                let noisy = r + gaussian(&mut self.rng, p.noise_sigma(r));
+                let noisy = r + gaussian(rng, p.noise_sigma(r));
                 if noisy < p.range_min_m {
                     f32::NAN
                 } else if noisy > p.range_max_m {

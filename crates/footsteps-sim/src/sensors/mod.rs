@@ -6,6 +6,7 @@
 
 pub mod camera;
 pub mod lidar;
+mod noise;
 pub mod odometry;
 
 pub use camera::{CameraParams, CameraTruth, ObservationLabel, ObservationSource};
@@ -49,20 +50,6 @@ impl SensorMounts {
         let c = self.camera_in_lidar();
         world_from_robot * self.robot_from_lidar * Point2::new(c.x, c.y)
     }
-
-    /// A world point at height `z_m` in the camera's optical frame.
-    pub(crate) fn world_to_camera(
-        &self,
-        world_from_robot: Pose2,
-        point_in_world: Point2,
-        z_m: f64,
-    ) -> Point3 {
-        let lidar_from_world = (world_from_robot * self.robot_from_lidar).inverse();
-        let p = lidar_from_world * point_in_world;
-        self.lidar_from_camera
-            .inverse()
-            .transform_point(Point3::new(p.x, p.y, z_m - self.lidar_height_m))
-    }
 }
 
 /// Parameters of all the sensors of a scenario.
@@ -79,7 +66,8 @@ pub struct SensorParams {
 }
 
 /// A normal sample with standard deviation `sigma` (0 when `sigma` is 0).
-pub(crate) fn gaussian(rng: &mut rand_chacha::ChaCha8Rng, sigma: f64) -> f64 {
+#[inline]
+pub(crate) fn gaussian(rng: &mut impl rand::Rng, sigma: f64) -> f64 {
     use rand_distr::Distribution;
     if sigma <= 0.0 {
         return 0.0;
