@@ -228,3 +228,33 @@ mod tests {
         assert!(rect.hits_circle(Pose2::new(0.0, 0.3, 0.0), &person));
     }
 }
+
+#[cfg(test)]
+mod properties {
+    use super::*;
+    use proptest::prelude::*;
+
+    proptest! {
+        /// Whatever is commanded (even NaN or huge values), the realised twist stays within
+        /// the speed limits and changes by at most the acceleration limits per step.
+        #[test]
+        fn realised_twists_respect_every_limit(
+            commands in proptest::collection::vec((-10.0f64..10.0, -10.0f64..10.0, 0u8..20), 1..200),
+        ) {
+            let p = RobotParams::default();
+            let dt = 0.01;
+            let mut robot = Robot::new(p.clone(), Pose2::IDENTITY);
+            for (v, w, k) in commands {
+                let command = if k == 0 { Twist::new(f64::NAN, w) } else { Twist::new(v, w) };
+                let t = robot.realised_twist(command, dt);
+                prop_assert!(t.v <= p.max_speed_m_s + 1e-12 && t.v >= -p.max_reverse_m_s - 1e-12);
+                prop_assert!(t.omega.abs() <= p.max_turn_rate_rad_s + 1e-12);
+                prop_assert!((t.v - robot.twist.v).abs() <= p.max_accel_m_s2 * dt + 1e-12);
+                prop_assert!((t.omega - robot.twist.omega).abs() <= p.max_turn_accel_rad_s2 * dt + 1e-12);
+                robot.pose = robot.predicted_pose(t, dt);
+                robot.twist = t;
+                prop_assert!(robot.pose.is_finite());
+            }
+        }
+    }
+}
