@@ -564,7 +564,7 @@ mod tests {
             )),
             Message::Scan(LaserScan {
                 stamp: Timestamp::from_nanos(50_000_000),
-                angle_min: -3.14,
+                angle_min: -3.0,
                 angle_increment: 0.1,
                 range_min: 0.15,
                 range_max: 40.0,
