@@ -33,6 +33,8 @@ enum Command {
     Reid(cli::reid::ReidArgs),
     /// Find and follow the leader over a folder of frames (bootstrap, gate, KNN, tracker).
     Identify(cli::identify::IdentifyArgs),
+    /// Replay a ROS 1 bag through the LIDAR-only leader tracker and score it.
+    Replay(cli::replay::ReplayArgs),
 }
 
 fn main() -> anyhow::Result<()> {
@@ -52,5 +54,6 @@ fn main() -> anyhow::Result<()> {
         Command::Detect(args) => cli::detect::run(args),
         Command::Reid(args) => cli::reid::run(args),
         Command::Identify(args) => cli::identify::run(args),
+        Command::Replay(args) => cli::replay::run(args),
     }
 }

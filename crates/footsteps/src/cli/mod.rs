@@ -7,5 +7,6 @@ pub mod identify;
 pub mod path;
 pub mod reid;
 pub mod repeat;
+pub mod replay;
 pub mod sim;
 pub mod track;
