@@ -100,6 +100,7 @@ impl Default for CsrtParams {
                 search_growth: 0.05,
                 search_max: 0.5,
                 lost_decay: 0.98,
+                max_candidates: 6,
                 predict_frames: 40,
             },
         }

@@ -39,6 +39,13 @@ fn fast_atan2(y: f32, x: f32) -> f32 {
     if y < 0.0 { -r } else { r }
 }
 
+/// `floor` for the small finite values here, without the libm call `f32::floor` makes.
+#[inline]
+fn fast_floor(v: f32) -> isize {
+    let i = v as isize;
+    if (i as f32) > v { i - 1 } else { i }
+}
+
 /// HOG of the row-major grey patch `grey` (`pw × ph` pixels, both multiples of `cell`),
 /// written channel-major into `out` (`HOG_BINS` planes of `(pw/cell) × (ph/cell)` cells).
 pub fn hog(
@@ -61,9 +68,8 @@ pub fn hog(
         let ym = y.saturating_sub(1);
         let yp = (y + 1).min(ph - 1);
         let fy = (y as f32 + 0.5) * inv_cell - 0.5;
-        let cy0 = fy.floor();
-        let wy1 = fy - cy0;
-        let cy0 = cy0 as isize;
+        let cy0 = fast_floor(fy);
+        let wy1 = fy - cy0 as f32;
         for x in 0..pw {
             let xm = x.saturating_sub(1);
             let xp = (x + 1).min(pw - 1);
@@ -78,14 +84,13 @@ pub fn hog(
                 theta += std::f32::consts::PI;
             }
             let b = theta / bin_width - 0.5;
-            let b0f = b.floor();
-            let wb1 = b - b0f;
-            let b0 = (b0f as isize).rem_euclid(HOG_BINS as isize) as usize;
+            let b0f = fast_floor(b);
+            let wb1 = b - b0f as f32;
+            let b0 = b0f.rem_euclid(HOG_BINS as isize) as usize;
             let b1 = (b0 + 1) % HOG_BINS;
             let fx = (x as f32 + 0.5) * inv_cell - 0.5;
-            let cx0f = fx.floor();
-            let wx1 = fx - cx0f;
-            let cx0 = cx0f as isize;
+            let cx0 = fast_floor(fx);
+            let wx1 = fx - cx0 as f32;
             for (dy, wy) in [(0isize, 1.0 - wy1), (1, wy1)] {
                 let cy = cy0 + dy;
                 if cy < 0 || cy >= chh as isize {

@@ -40,6 +40,9 @@ pub struct LossParams {
     pub search_growth: f64,
     /// Largest search radius while lost, in window sizes (dimensionless).
     pub search_max: f64,
+    /// Most candidate windows evaluated per lost frame (≥ 2: the predicted and the last
+    /// centre; the rest of the ring is visited over successive frames).
+    pub max_candidates: usize,
     /// Factor on the reference confidence per lost frame (0–1, e.g. 0.98).
     pub lost_decay: f64,
     /// Frames without re-acquisition after which the constant-velocity prediction is
@@ -136,23 +139,35 @@ impl LossMonitor {
         let k = self.frames_lost.min(p.predict_frames) as f64;
         let (pcx, pcy) = (cx + self.velocity.0 * k, cy + self.velocity.1 * k);
         let radius = (p.search_growth * self.frames_lost as f64).min(p.search_max);
-        let mut out = vec![(pcx, pcy), (cx, cy)];
+        let mut ring = Vec::new();
         // Half-window steps keep neighbouring candidates' search areas overlapping.
         let rings = (radius / 0.5).floor() as i32;
-        for ring in 1..=rings {
-            let r = ring as f64 * 0.5;
-            for (ox, oy) in [
-                (1.0, 0.0),
-                (-1.0, 0.0),
-                (0.0, 1.0),
-                (0.0, -1.0),
-                (1.0, 1.0),
-                (-1.0, 1.0),
-                (1.0, -1.0),
-                (-1.0, -1.0),
-            ] {
-                out.push((pcx + ox * r * w, pcy + oy * r * h));
+        const DIRECTIONS: [(f64, f64); 8] = [
+            (1.0, 0.0),
+            (-1.0, 0.0),
+            (0.0, 1.0),
+            (0.0, -1.0),
+            (1.0, 1.0),
+            (-1.0, 1.0),
+            (1.0, -1.0),
+            (-1.0, -1.0),
+        ];
+        for k in 1..=rings {
+            let r = k as f64 * 0.5;
+            for (ox, oy) in DIRECTIONS {
+                ring.push((pcx + ox * r * w, pcy + oy * r * h));
             }
+        }
+        let mut out = vec![(pcx, pcy), (cx, cy)];
+        // At most `max_candidates` per frame: the two centres, then a slice of the ring
+        // that rotates from frame to frame, so a lost frame costs a bounded time and a few
+        // frames cover the whole ring.
+        let budget = p.max_candidates.saturating_sub(2);
+        if budget >= ring.len() {
+            out.extend(ring);
+        } else if budget > 0 {
+            let start = (self.frames_lost as usize * budget) % ring.len();
+            out.extend((0..budget).map(|i| ring[(start + i) % ring.len()]));
         }
         out
     }
@@ -188,6 +203,7 @@ mod tests {
             search_growth: 0.25,
             search_max: 1.0,
             lost_decay: 1.0,
+            max_candidates: 20,
             predict_frames: 30,
         }
     }
@@ -211,5 +227,38 @@ mod tests {
         assert_eq!(c.len(), 2 + 8);
         assert!(m.try_reacquire(&p, 12.0));
         assert!(!m.is_lost());
+    }
+}
+
+#[cfg(test)]
+mod budget_tests {
+    use super::*;
+
+    #[test]
+    fn the_ring_is_visited_in_bounded_slices() {
+        let p = LossParams {
+            lost_ratio: 0.4,
+            lost_min: 5.0,
+            update_ratio: 0.7,
+            reacquire_ratio: 0.6,
+            reacquire_min: 6.0,
+            reference_rate: 0.1,
+            search_growth: 1.0,
+            search_max: 1.0,
+            lost_decay: 1.0,
+            max_candidates: 6,
+            predict_frames: 30,
+        };
+        let mut m = LossMonitor::default();
+        let mut seen = std::collections::BTreeSet::new();
+        for _ in 0..4 {
+            let c = m.search_centres(&p, 0.0, 0.0, 10.0, 10.0);
+            assert_eq!(c.len(), 6);
+            for (x, y) in &c[2..] {
+                seen.insert(((*x * 10.0) as i64, (*y * 10.0) as i64));
+            }
+        }
+        // 16 ring points, 4 per frame: all seen after 4 frames.
+        assert_eq!(seen.len(), 16);
     }
 }

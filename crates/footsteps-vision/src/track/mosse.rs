@@ -78,6 +78,7 @@ impl Default for MosseParams {
                 search_growth: 0.1,
                 search_max: 1.0,
                 lost_decay: 0.98,
+                max_candidates: 6,
                 predict_frames: 40,
             },
         }
