@@ -65,6 +65,8 @@ pub struct RunSummary {
     pub following_error: ErrorStats,
     /// Straight-line distance robot–leader at the end (m).
     pub final_gap_m: f64,
+    /// What the scenario is built to provoke.
+    pub expected: Vec<footsteps_sim::ExpectedEvent>,
 }
 
 /// Runs `footsteps sim`.
@@ -90,6 +92,12 @@ pub fn run(args: SimArgs) -> anyhow::Result<()> {
         e.rms_m, e.p95_m, e.max_m, e.samples
     );
     println!("final gap     {:.2} m", summary.final_gap_m);
+    for e in &summary.expected {
+        println!(
+            "expected      {:?} from {:.1} s to {:.1} s: {}",
+            e.kind, e.from_s, e.to_s, e.note
+        );
+    }
     println!("run log       {}", summary.log.display());
     println!(
         "figures       {} {}",
@@ -252,6 +260,7 @@ pub fn simulate(args: &SimArgs) -> anyhow::Result<RunSummary> {
             .robot
             .position()
             .distance(truth.leader.pose.position()),
+        expected: scenario.expected.clone(),
     })
 }
 
@@ -293,9 +302,9 @@ fn figure(
             .push(scenario.robot.params.footprint.outline(world_from_robot));
         fig.series.push(Series {
             label: format!("LIDAR at {:.1} s", scan.stamp.as_secs_f64()),
-            color: (90, 90, 90),
+            color: (255, 140, 0),
             style: SeriesStyle::Dots,
-            size: 1,
+            size: 2,
             points: scan
                 .valid_points()
                 .map(|(_, p)| *world_from_lidar * p)
@@ -321,6 +330,14 @@ fn figure(
             style: SeriesStyle::Line,
             size: 2,
             points: path.clone(),
+        });
+        // Where the pedestrian ended up, so that people who stand still show too.
+        fig.series.push(Series {
+            label: String::new(),
+            color: palette[i % palette.len()],
+            style: SeriesStyle::Circles,
+            size: 6,
+            points: path.last().copied().into_iter().collect(),
         });
     }
     fig.series.push(Series {
