@@ -7,7 +7,10 @@
 //! "the person in front at the start is the leader": the person candidate nearest the
 //! robot inside [`FRONT_RANGE_M`] and ±[`FRONT_HALF_ANGLE_RAD`] of its heading is handed
 //! to [`LeaderTracker::start_at`]. After a loss (the FSM drops to `Lost`) the same rule
-//! re-acquires, and every loss is counted.
+//! re-acquires, and every loss is counted (over the whole bag, including losses of
+//! tracks the rule re-acquired on other people or objects). `--start-on-truth` elects
+//! the leader at its first annotation instead, to score the tracking apart from the
+//! election.
 //!
 //! Scoring happens in the LIDAR frame of each scan. The ground-truth people
 //! (`leg_tracker/Person` in the `general_tracking_moving_1` data set) carry no header:
@@ -132,6 +135,9 @@ pub fn run(args: ReplayArgs) -> anyhow::Result<()> {
             report.identity_switches,
             report.losses
         );
+        for t in &report.loss_times_s {
+            println!("lost the track {t:.2} s after the first scan");
+        }
     }
     Ok(())
 }
