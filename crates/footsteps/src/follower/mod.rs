@@ -312,7 +312,7 @@ impl Follower {
         if let Some((bbox, depth_m)) = chosen
             && let Some(point) = box_to_lidar(
                 &bbox,
-                depth_m,
+                depth_m + self.params.depth_to_body_centre_m,
                 &people.intrinsics,
                 &self.params.mounting.lidar_from_camera,
             )
@@ -336,7 +336,7 @@ impl Follower {
             && let Some(depth_m) = median_depth_in_centre(frame, &leader.bbox)
             && let Some(point) = box_to_lidar(
                 &leader.bbox,
-                depth_m,
+                depth_m + self.params.depth_to_body_centre_m,
                 &frame.intrinsics,
                 &self.params.mounting.lidar_from_camera,
             )
@@ -383,7 +383,12 @@ impl Follower {
             None => None,
             Some(prior) => usable
                 .filter_map(|(bbox, d)| {
-                    let p = box_to_lidar(&bbox, d, &people.intrinsics, lidar_from_camera)?;
+                    let p = box_to_lidar(
+                        &bbox,
+                        d + self.params.depth_to_body_centre_m,
+                        &people.intrinsics,
+                        lidar_from_camera,
+                    )?;
                     let gap = p.distance(prior);
                     (gap <= self.params.geometric_gate_m).then_some((bbox, d, gap))
                 })

@@ -59,6 +59,9 @@ pub struct FollowerParams {
     pub knn: KnnParams,
     /// CNN or geometric recognition.
     pub recognition: Recognition,
+    /// Added to the camera's depth at a leader box to reach the body's centre (m): a
+    /// depth camera sees the front of the torso. Default 0.2 m, about half a torso's depth.
+    pub depth_to_body_centre_m: f64,
     /// Radius (px) of the vision gate around the filter's projected leader. Default 80.
     pub prior_radius_px: f64,
     /// Largest gap (m) between the camera's leader point and the filter's prediction for
@@ -85,6 +88,7 @@ impl Default for FollowerParams {
             identifier: IdentifierParams::default(),
             knn: KnnParams::default(),
             recognition: Recognition::default(),
+            depth_to_body_centre_m: 0.2,
             prior_radius_px: 80.0,
             geometric_gate_m: 0.7,
         }
