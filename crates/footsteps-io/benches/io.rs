@@ -11,7 +11,9 @@ use std::hint::black_box;
 use std::path::PathBuf;
 
 fn testdata(name: &str) -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../testdata/io").join(name)
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("../../testdata/io")
+        .join(name)
 }
 
 fn scan_768() -> CoreScan {
@@ -30,11 +32,18 @@ fn benches(c: &mut Criterion) {
     c.bench_function("ros1: open + decode every role of the 5.5 s excerpt", |b| {
         b.iter(|| {
             let bag = Bag::open(&bag_path).unwrap();
-            black_box(bag.messages(&Ros1Topics::laser_dataset()).unwrap().filter(|m| m.is_ok()).count())
+            black_box(
+                bag.messages(&Ros1Topics::laser_dataset())
+                    .unwrap()
+                    .filter(|m| m.is_ok())
+                    .count(),
+            )
         })
     });
     let bag = Bag::open(&bag_path).unwrap();
-    let tf = bag.tf_buffer(&Ros1Topics::default(), TfParams::default()).unwrap();
+    let tf = bag
+        .tf_buffer(&Ros1Topics::default(), TfParams::default())
+        .unwrap();
     let (t0, _) = bag.time_range().unwrap();
     let t = t0.add_secs(3.0);
     c.bench_function("ros1: TfBuffer lookup odom <- left_laser", |b| {
@@ -42,7 +51,9 @@ fn benches(c: &mut Criterion) {
     });
     let msg = LaserScan::from_core(&scan_768(), "laser");
     let bytes = ros2::encode(&msg).unwrap();
-    c.bench_function("cdr: encode 768-beam LaserScan", |b| b.iter(|| black_box(ros2::encode(black_box(&msg)).unwrap())));
+    c.bench_function("cdr: encode 768-beam LaserScan", |b| {
+        b.iter(|| black_box(ros2::encode(black_box(&msg)).unwrap()))
+    });
     c.bench_function("cdr: decode 768-beam LaserScan", |b| {
         b.iter(|| black_box(ros2::decode::<LaserScan>(black_box(&bytes)).unwrap()))
     });
@@ -53,9 +64,18 @@ fn benches(c: &mut Criterion) {
             let mut rec = Recorder::create(&out, RecorderConfig::default()).unwrap();
             for i in 0..100 {
                 let t = Timestamp::from_nanos(i * 100_000_000);
-                rec.scan(&CoreScan { stamp: t, ..scan.clone() }).unwrap();
+                rec.scan(&CoreScan {
+                    stamp: t,
+                    ..scan.clone()
+                })
+                .unwrap();
                 let pose = footsteps_core::Pose2::new(0.1 * i as f64, 0.0, 0.0);
-                rec.odometry(&footsteps_core::Odometry::new(t, pose, footsteps_core::Twist::new(1.0, 0.0))).unwrap();
+                rec.odometry(&footsteps_core::Odometry::new(
+                    t,
+                    pose,
+                    footsteps_core::Twist::new(1.0, 0.0),
+                ))
+                .unwrap();
                 rec.robot_pose(t, pose).unwrap();
             }
             black_box(rec.finish().unwrap())
