@@ -603,7 +603,12 @@ impl Supervisor {
                 (MotionState::Arrived, Reason::EndOfPath)
             }
         } else if holding && end_stop - s <= p.resume_gap_m {
-            (self.state, Reason::ReachedFollowDistance)
+            let reason = if following {
+                Reason::ReachedFollowDistance
+            } else {
+                Reason::EndOfPath
+            };
+            (self.state, reason)
         } else {
             let reason = match self.state {
                 MotionState::Slowing => Reason::ObstacleCleared,

@@ -231,3 +231,48 @@ fn estimator_fault_stops_within_one_control_period() {
     let (rms, max) = deviation_from_footsteps(&run.leader, &run.robot);
     assert!(rms <= 0.03 && max <= 0.10, "rms {rms} max {max}");
 }
+
+#[test]
+fn leader_standing_still_for_long_the_robot_holds_behind_and_follows_on() {
+    // Case (e): the leader stands at x = 12 m for 30 s.
+    let run = follow(
+        &scenario("e_long_stop.toml"),
+        SupervisorParams::default(),
+        |_, _| {},
+    );
+    assert!(run.collisions.is_empty(), "{:?}", run.collisions);
+    // While the leader stands (well inside 15.5..45.5 s), the robot holds 1.5 m behind,
+    // at rest, and the alarm stays off.
+    let window = 25.0..44.0;
+    let standing: Vec<_> = run
+        .states
+        .iter()
+        .zip(&run.twists)
+        .filter(|(s, _)| window.contains(&s.0.as_secs_f64()))
+        .collect();
+    assert!(!standing.is_empty());
+    for (state, twist) in &standing {
+        assert_eq!(state.1, MotionState::Holding, "{state:?}");
+        assert!(!state.2, "alarm while the leader waits");
+        assert_eq!(twist.v, 0.0);
+    }
+    // The gap stays within the holding band: the stop point, up to the resume gap (0.2 m)
+    // plus one waypoint of path growth beyond it.
+    for gap in run
+        .gaps
+        .iter()
+        .filter(|g| window.contains(&g.0.as_secs_f64()))
+    {
+        assert!((1.45..=1.9).contains(&gap.1), "gap {}", gap.1);
+    }
+    // It follows on when the leader walks again, on the footsteps.
+    let moved_on = run
+        .events
+        .iter()
+        .find(|e| e.reason == Reason::LeaderMovedOn)
+        .expect("followed on");
+    assert!(moved_on.stamp.as_secs_f64() > 44.0, "{moved_on:?}");
+    assert!(run.robot.last().unwrap().1.x > 20.0);
+    let (rms, max) = deviation_from_footsteps(&run.leader, &run.robot);
+    assert!(rms <= 0.03 && max <= 0.10, "rms {rms} max {max}");
+}
