@@ -225,11 +225,9 @@ fn a_long_loss_raises_the_world_filters_fault() {
     assert!(tr.prior_in_lidar(t(30.0)).is_none());
 }
 
-/// Known defect (reported): with GPB1, prediction-only steps grow the position sigma
-/// from 0.08 m to only 0.34 m in 20 s (each single model alone reaches > 10 m), so the
-/// fault never rises during a long loss.
+/// The default GPB1 filter must grow its uncertainty during a long loss too (an earlier
+/// version grew it to only 0.34 m in 20 s and never faulted).
 #[test]
-#[ignore = "GPB1 prediction-only covariance growth, see the estimation report"]
 fn a_long_loss_raises_the_fault_with_the_default_gpb1_filter() {
     let (_, last) = long_loss(crate::filter::FilterMethod::Gpb1);
     assert!(last.fault, "{:?}", last.estimate);
