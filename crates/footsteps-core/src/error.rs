@@ -36,6 +36,11 @@ impl MessageError {
         value: impl std::fmt::Display,
         reason: &'static str,
     ) -> Self {
-        Self::InvalidField { message, field, value: value.to_string(), reason }
+        Self::InvalidField {
+            message,
+            field,
+            value: value.to_string(),
+            reason,
+        }
     }
 }

@@ -29,13 +29,13 @@ pub use geometry::angle::{angle_diff, wrap_angle};
 pub use geometry::isometry3::{Isometry3, Point3};
 pub use geometry::point::Point2;
 pub use geometry::pose::Pose2;
-pub use map::{OccupancyGrid, OCCUPIED_THRESHOLD};
+pub use map::{OCCUPIED_THRESHOLD, OccupancyGrid};
+pub use messages::Message;
 pub use messages::camera::{CameraFrame, CameraIntrinsics, DepthImage};
 pub use messages::odometry::Odometry;
 pub use messages::person::{BoxPx, PersonObservation, PersonObservations};
 pub use messages::scan::LaserScan;
 pub use messages::twist::Twist;
-pub use messages::Message;
 pub use time::Timestamp;
 pub use unicycle::{unicycle_step, unicycle_step_exact};
 

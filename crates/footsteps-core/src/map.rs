@@ -25,7 +25,13 @@ pub const OCCUPIED_THRESHOLD: i8 = 65;
 
 impl OccupancyGrid {
     /// Builds a grid, checking that the sizes agree and the resolution is positive.
-    pub fn new(resolution_m: f64, world_from_grid: Pose2, width: u32, height: u32, cells: Vec<i8>) -> Result<Self, MessageError> {
+    pub fn new(
+        resolution_m: f64,
+        world_from_grid: Pose2,
+        width: u32,
+        height: u32,
+        cells: Vec<i8>,
+    ) -> Result<Self, MessageError> {
         if !(resolution_m.is_finite() && resolution_m > 0.0) {
             return Err(MessageError::InvalidField {
                 message: "OccupancyGrid",
@@ -42,7 +48,13 @@ impl OccupancyGrid {
                 actual: cells.len().to_string(),
             });
         }
-        Ok(Self { resolution_m, world_from_grid, width, height, cells })
+        Ok(Self {
+            resolution_m,
+            world_from_grid,
+            width,
+            height,
+            cells,
+        })
     }
 
     /// The cell containing a world point, if inside the grid.
@@ -50,12 +62,17 @@ impl OccupancyGrid {
         let p = self.world_from_grid.inverse() * point_in_world;
         let ix = (p.x / self.resolution_m).floor();
         let iy = (p.y / self.resolution_m).floor();
-        (ix >= 0.0 && iy >= 0.0 && ix < self.width as f64 && iy < self.height as f64).then_some((ix as u32, iy as u32))
+        (ix >= 0.0 && iy >= 0.0 && ix < self.width as f64 && iy < self.height as f64)
+            .then_some((ix as u32, iy as u32))
     }
 
     /// The centre of a cell in ⟨W⟩.
     pub fn cell_centre(&self, ix: u32, iy: u32) -> Point2 {
-        self.world_from_grid * Point2::new((ix as f64 + 0.5) * self.resolution_m, (iy as f64 + 0.5) * self.resolution_m)
+        self.world_from_grid
+            * Point2::new(
+                (ix as f64 + 0.5) * self.resolution_m,
+                (iy as f64 + 0.5) * self.resolution_m,
+            )
     }
 
     /// The occupancy value of a cell (−1 when outside the grid).

@@ -2,7 +2,9 @@ use serde::{Deserialize, Serialize};
 
 /// A point in time, in integer nanoseconds since an arbitrary epoch (the run's start in
 /// simulation, the Unix epoch for recorded data). Integers keep long runs exact.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, Default, Serialize, Deserialize)]
+#[derive(
+    Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, Default, Serialize, Deserialize,
+)]
 #[serde(transparent)]
 pub struct Timestamp {
     nanos: i64,
@@ -19,7 +21,9 @@ impl Timestamp {
 
     /// From seconds, rounded to the nearest nanosecond.
     pub fn from_secs_f64(secs: f64) -> Self {
-        Self { nanos: (secs * 1e9).round() as i64 }
+        Self {
+            nanos: (secs * 1e9).round() as i64,
+        }
     }
 
     /// Integer nanoseconds since the epoch.
@@ -39,7 +43,9 @@ impl Timestamp {
 
     /// This time shifted by `secs` seconds.
     pub fn add_secs(self, secs: f64) -> Self {
-        Self { nanos: self.nanos + (secs * 1e9).round() as i64 }
+        Self {
+            nanos: self.nanos + (secs * 1e9).round() as i64,
+        }
     }
 }
 
@@ -55,9 +61,9 @@ mod tests {
 
     #[test]
     fn seconds_round_trip_to_the_nanosecond() {
-        let t = Timestamp::from_secs_f64(1234.567_890_123);
+        let t = Timestamp::from_secs_f64(1_234.567_890_123);
         assert_eq!(t.nanos(), 1_234_567_890_123);
-        assert!((t.as_secs_f64() - 1234.567_890_123).abs() < 1e-9);
+        assert!((t.as_secs_f64() - 1_234.567_890_123).abs() < 1e-9);
         assert!((t.add_secs(0.5).secs_since(t) - 0.5).abs() < 1e-12);
     }
 }

@@ -31,8 +31,10 @@ pub struct Isometry3 {
 
 impl Isometry3 {
     /// The identity.
-    pub const IDENTITY: Self =
-        Self { rotation: [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]], translation: [0.0; 3] };
+    pub const IDENTITY: Self = Self {
+        rotation: [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]],
+        translation: [0.0; 3],
+    };
 
     /// From a translation and roll/pitch/yaw (rad, applied as R = Rz(yaw)·Ry(pitch)·Rx(roll)).
     pub fn from_translation_rpy(translation: [f64; 3], roll: f64, pitch: f64, yaw: f64) -> Self {
@@ -44,7 +46,10 @@ impl Isometry3 {
             [sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr],
             [-sp, cp * sr, cp * cr],
         ];
-        Self { rotation, translation }
+        Self {
+            rotation,
+            translation,
+        }
     }
 
     /// `lidar_from_camera` for a forward-looking camera whose optical frame (x right,
@@ -76,11 +81,20 @@ impl Isometry3 {
         let mut rotation = [[0.0; 3]; 3];
         for (i, row) in rotation.iter_mut().enumerate() {
             for (j, cell) in row.iter_mut().enumerate() {
-                *cell = (0..3).map(|k| self.rotation[i][k] * other.rotation[k][j]).sum();
+                *cell = (0..3)
+                    .map(|k| self.rotation[i][k] * other.rotation[k][j])
+                    .sum();
             }
         }
-        let t = self.transform_point(Point3::new(other.translation[0], other.translation[1], other.translation[2]));
-        Self { rotation, translation: [t.x, t.y, t.z] }
+        let t = self.transform_point(Point3::new(
+            other.translation[0],
+            other.translation[1],
+            other.translation[2],
+        ));
+        Self {
+            rotation,
+            translation: [t.x, t.y, t.z],
+        }
     }
 
     /// The inverse transform.
@@ -97,6 +111,9 @@ impl Isometry3 {
             -(rotation[1][0] * t[0] + rotation[1][1] * t[1] + rotation[1][2] * t[2]),
             -(rotation[2][0] * t[0] + rotation[2][1] * t[1] + rotation[2][2] * t[2]),
         ];
-        Self { rotation, translation }
+        Self {
+            rotation,
+            translation,
+        }
     }
 }

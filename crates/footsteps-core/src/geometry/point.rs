@@ -21,7 +21,10 @@ impl Point2 {
 
     /// The unit vector at angle `theta` from the x axis.
     pub fn from_angle(theta: f64) -> Self {
-        Self { x: theta.cos(), y: theta.sin() }
+        Self {
+            x: theta.cos(),
+            y: theta.sin(),
+        }
     }
 
     /// Euclidean length of the vector.
@@ -62,34 +65,49 @@ impl Point2 {
     /// The vector rotated by `theta` counter-clockwise.
     pub fn rotated(self, theta: f64) -> Self {
         let (s, c) = theta.sin_cos();
-        Self { x: c * self.x - s * self.y, y: s * self.x + c * self.y }
+        Self {
+            x: c * self.x - s * self.y,
+            y: s * self.x + c * self.y,
+        }
     }
 }
 
 impl Add for Point2 {
     type Output = Self;
     fn add(self, o: Self) -> Self {
-        Self { x: self.x + o.x, y: self.y + o.y }
+        Self {
+            x: self.x + o.x,
+            y: self.y + o.y,
+        }
     }
 }
 
 impl Sub for Point2 {
     type Output = Self;
     fn sub(self, o: Self) -> Self {
-        Self { x: self.x - o.x, y: self.y - o.y }
+        Self {
+            x: self.x - o.x,
+            y: self.y - o.y,
+        }
     }
 }
 
 impl Mul<f64> for Point2 {
     type Output = Self;
     fn mul(self, k: f64) -> Self {
-        Self { x: self.x * k, y: self.y * k }
+        Self {
+            x: self.x * k,
+            y: self.y * k,
+        }
     }
 }
 
 impl Neg for Point2 {
     type Output = Self;
     fn neg(self) -> Self {
-        Self { x: -self.x, y: -self.y }
+        Self {
+            x: -self.x,
+            y: -self.y,
+        }
     }
 }

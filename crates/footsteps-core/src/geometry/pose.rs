@@ -20,11 +20,19 @@ pub struct Pose2 {
 
 impl Pose2 {
     /// The identity transform.
-    pub const IDENTITY: Self = Self { x: 0.0, y: 0.0, theta: 0.0 };
+    pub const IDENTITY: Self = Self {
+        x: 0.0,
+        y: 0.0,
+        theta: 0.0,
+    };
 
     /// A pose from position and heading; the heading is wrapped.
     pub fn new(x: f64, y: f64, theta: f64) -> Self {
-        Self { x, y, theta: wrap_angle(theta) }
+        Self {
+            x,
+            y,
+            theta: wrap_angle(theta),
+        }
     }
 
     /// A pose from a position and heading.
@@ -45,13 +53,20 @@ impl Pose2 {
     /// The inverse transform: `(a_from_b).inverse() == b_from_a`.
     pub fn inverse(self) -> Self {
         let (s, c) = self.theta.sin_cos();
-        Self { x: -(c * self.x + s * self.y), y: s * self.x - c * self.y, theta: wrap_angle(-self.theta) }
+        Self {
+            x: -(c * self.x + s * self.y),
+            y: s * self.x - c * self.y,
+            theta: wrap_angle(-self.theta),
+        }
     }
 
     /// Applies the transform to a point: `a_from_b.transform_point(p_in_b) == p_in_a`.
     pub fn transform_point(self, point: Point2) -> Point2 {
         let (s, c) = self.theta.sin_cos();
-        Point2 { x: c * point.x - s * point.y + self.x, y: s * point.x + c * point.y + self.y }
+        Point2 {
+            x: c * point.x - s * point.y + self.x,
+            y: s * point.x + c * point.y + self.y,
+        }
     }
 
     /// Rotates a vector (no translation), e.g. a velocity.
@@ -62,7 +77,11 @@ impl Pose2 {
     /// Composition `self * other`: `a_from_b.compose(b_from_c) == a_from_c`.
     pub fn compose(self, other: Self) -> Self {
         let p = self.transform_point(other.position());
-        Self { x: p.x, y: p.y, theta: wrap_angle(self.theta + other.theta) }
+        Self {
+            x: p.x,
+            y: p.y,
+            theta: wrap_angle(self.theta + other.theta),
+        }
     }
 
     /// The motion that takes `self` to `other`, in `self`'s frame: `self⁻¹ · other`.

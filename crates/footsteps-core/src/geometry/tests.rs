@@ -1,5 +1,5 @@
 use super::angle::{angle_diff, wrap_angle};
-use crate::{unicycle_step, unicycle_step_exact, Isometry3, Point2, Point3, Pose2, Twist};
+use crate::{Isometry3, Point2, Point3, Pose2, Twist, unicycle_step, unicycle_step_exact};
 use proptest::prelude::*;
 use std::f64::consts::PI;
 
@@ -17,7 +17,10 @@ fn point() -> impl Strategy<Value = Point2> {
 }
 
 fn assert_pose_close(a: Pose2, b: Pose2, tol: f64) {
-    assert!((a.x - b.x).abs() < tol && (a.y - b.y).abs() < tol, "{a:?} vs {b:?}");
+    assert!(
+        (a.x - b.x).abs() < tol && (a.y - b.y).abs() < tol,
+        "{a:?} vs {b:?}"
+    );
     assert!(angle_diff(a.theta, b.theta).abs() < tol, "{a:?} vs {b:?}");
 }
 
@@ -114,11 +117,19 @@ fn quarter_turn_composition_matches_hand_computation() {
 fn forward_camera_maps_optical_axis_to_lidar_forward() {
     let lidar_from_camera = Isometry3::forward_camera([0.1, 0.0, 0.5], 0.0);
     let ahead = lidar_from_camera.transform_point(Point3::new(0.0, 0.0, 2.0));
-    assert!((ahead.x - 2.1).abs() < 1e-12 && ahead.y.abs() < 1e-12 && (ahead.z - 0.5).abs() < 1e-12);
+    assert!(
+        (ahead.x - 2.1).abs() < 1e-12 && ahead.y.abs() < 1e-12 && (ahead.z - 0.5).abs() < 1e-12
+    );
     let right = lidar_from_camera.transform_point(Point3::new(1.0, 0.0, 0.0));
-    assert!((right.y + 1.0).abs() < 1e-12, "optical x (right) is lidar −y");
+    assert!(
+        (right.y + 1.0).abs() < 1e-12,
+        "optical x (right) is lidar −y"
+    );
     let down = lidar_from_camera.transform_point(Point3::new(0.0, 1.0, 0.0));
-    assert!((down.z - -0.5).abs() < 1e-12, "optical y (down) is lidar −z");
+    assert!(
+        (down.z - -0.5).abs() < 1e-12,
+        "optical y (down) is lidar −z"
+    );
 }
 
 #[test]

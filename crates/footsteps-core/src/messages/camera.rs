@@ -23,7 +23,14 @@ impl CameraIntrinsics {
     /// square pixels.
     pub fn from_hfov(width_px: u32, height_px: u32, hfov: f64) -> Self {
         let fx = 0.5 * width_px as f64 / (0.5 * hfov).tan();
-        Self { width_px, height_px, fx, fy: fx, cx: 0.5 * width_px as f64, cy: 0.5 * height_px as f64 }
+        Self {
+            width_px,
+            height_px,
+            fx,
+            fy: fx,
+            cx: 0.5 * width_px as f64,
+            cy: 0.5 * height_px as f64,
+        }
     }
 
     /// Projects a point in the optical frame to pixel coordinates (u, v); `None` behind
@@ -50,7 +57,12 @@ impl CameraIntrinsics {
         let m = "CameraIntrinsics";
         for (field, value) in [("fx", self.fx), ("fy", self.fy)] {
             if !(value.is_finite() && value > 0.0) {
-                return Err(MessageError::invalid(m, field, value, "must be finite and positive"));
+                return Err(MessageError::invalid(
+                    m,
+                    field,
+                    value,
+                    "must be finite and positive",
+                ));
             }
         }
         for (field, value) in [("cx", self.cx), ("cy", self.cy)] {
@@ -59,7 +71,12 @@ impl CameraIntrinsics {
             }
         }
         if self.width_px == 0 || self.height_px == 0 {
-            return Err(MessageError::invalid(m, "width_px/height_px", format!("{}x{}", self.width_px, self.height_px), "must be non-zero"));
+            return Err(MessageError::invalid(
+                m,
+                "width_px/height_px",
+                format!("{}x{}", self.width_px, self.height_px),
+                "must be non-zero",
+            ));
         }
         Ok(())
     }
@@ -82,7 +99,9 @@ impl DepthImage {
         if u >= self.width_px || v >= self.height_px {
             return None;
         }
-        let d = *self.depth_m.get((v as usize) * self.width_px as usize + u as usize)?;
+        let d = *self
+            .depth_m
+            .get((v as usize) * self.width_px as usize + u as usize)?;
         (d.is_finite() && d > 0.0).then_some(d)
     }
 }
@@ -107,11 +126,21 @@ impl CameraFrame {
         let expected = format!("{}x{}", self.intrinsics.width_px, self.intrinsics.height_px);
         let rgb = format!("{}x{}", self.rgb.width(), self.rgb.height());
         if rgb != expected {
-            return Err(MessageError::SizeMismatch { message: "CameraFrame", field: "rgb", expected, actual: rgb });
+            return Err(MessageError::SizeMismatch {
+                message: "CameraFrame",
+                field: "rgb",
+                expected,
+                actual: rgb,
+            });
         }
         let depth = format!("{}x{}", self.depth.width_px, self.depth.height_px);
         if depth != expected {
-            return Err(MessageError::SizeMismatch { message: "CameraFrame", field: "depth", expected, actual: depth });
+            return Err(MessageError::SizeMismatch {
+                message: "CameraFrame",
+                field: "depth",
+                expected,
+                actual: depth,
+            });
         }
         let n = self.depth.width_px as usize * self.depth.height_px as usize;
         if self.depth.depth_m.len() != n {
@@ -146,10 +175,17 @@ mod tests {
         let frame = CameraFrame {
             stamp: Timestamp::ZERO,
             rgb: RgbImage::new(4, 3),
-            depth: DepthImage { width_px: 4, height_px: 2, depth_m: vec![1.0; 8] },
+            depth: DepthImage {
+                width_px: 4,
+                height_px: 2,
+                depth_m: vec![1.0; 8],
+            },
             intrinsics: k,
         };
         let err = frame.validate().unwrap_err().to_string();
-        assert!(err.contains("depth") && err.contains("4x3") && err.contains("4x2"), "{err}");
+        assert!(
+            err.contains("depth") && err.contains("4x3") && err.contains("4x2"),
+            "{err}"
+        );
     }
 }

@@ -19,16 +19,32 @@ pub struct Odometry {
 impl Odometry {
     /// An odometry message with zero covariances.
     pub fn new(stamp: Timestamp, pose: Pose2, twist: Twist) -> Self {
-        Self { stamp, pose, twist, pose_covariance: [[0.0; 3]; 3], twist_covariance: [[0.0; 2]; 2] }
+        Self {
+            stamp,
+            pose,
+            twist,
+            pose_covariance: [[0.0; 3]; 3],
+            twist_covariance: [[0.0; 2]; 2],
+        }
     }
 
     /// Checks that the pose and twist are finite.
     pub fn validate(&self) -> Result<(), MessageError> {
         if !self.pose.is_finite() {
-            return Err(MessageError::invalid("Odometry", "pose", format!("{:?}", self.pose), "must be finite"));
+            return Err(MessageError::invalid(
+                "Odometry",
+                "pose",
+                format!("{:?}", self.pose),
+                "must be finite",
+            ));
         }
         if !self.twist.is_finite() {
-            return Err(MessageError::invalid("Odometry", "twist", format!("{:?}", self.twist), "must be finite"));
+            return Err(MessageError::invalid(
+                "Odometry",
+                "twist",
+                format!("{:?}", self.twist),
+                "must be finite",
+            ));
         }
         Ok(())
     }

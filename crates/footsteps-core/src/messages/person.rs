@@ -49,12 +49,22 @@ impl BoxPx {
         let y0 = self.y.clamp(0.0, height_px);
         let x1 = (self.x + self.w).clamp(0.0, width_px);
         let y1 = (self.y + self.h).clamp(0.0, height_px);
-        BoxPx { x: x0, y: y0, w: (x1 - x0).max(0.0), h: (y1 - y0).max(0.0) }
+        BoxPx {
+            x: x0,
+            y: y0,
+            w: (x1 - x0).max(0.0),
+            h: (y1 - y0).max(0.0),
+        }
     }
 
     /// All fields finite and the size positive.
     pub fn is_valid(&self) -> bool {
-        self.x.is_finite() && self.y.is_finite() && self.w.is_finite() && self.h.is_finite() && self.w > 0.0 && self.h > 0.0
+        self.x.is_finite()
+            && self.y.is_finite()
+            && self.w.is_finite()
+            && self.h.is_finite()
+            && self.w > 0.0
+            && self.h > 0.0
     }
 }
 

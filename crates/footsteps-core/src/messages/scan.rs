@@ -45,10 +45,14 @@ impl LaserScan {
 
     /// Valid returns as `(beam index, point in ⟨L⟩)`, in beam order.
     pub fn valid_points(&self) -> impl Iterator<Item = (usize, Point2)> + '_ {
-        self.ranges.iter().enumerate().filter(|(_, r)| self.is_valid_range(**r)).map(|(i, &r)| {
-            let a = self.angle(i);
-            (i, Point2::new(r as f64 * a.cos(), r as f64 * a.sin()))
-        })
+        self.ranges
+            .iter()
+            .enumerate()
+            .filter(|(_, r)| self.is_valid_range(**r))
+            .map(|(i, &r)| {
+                let a = self.angle(i);
+                (i, Point2::new(r as f64 * a.cos(), r as f64 * a.sin()))
+            })
     }
 
     /// Checks the header fields (the ranges themselves may hold NaN/inf: they mean
@@ -66,7 +70,12 @@ impl LaserScan {
             }
         }
         if self.angle_increment == 0.0 && self.ranges.len() > 1 {
-            return Err(MessageError::invalid(m, "angle_increment", 0.0, "must be non-zero for more than one beam"));
+            return Err(MessageError::invalid(
+                m,
+                "angle_increment",
+                0.0,
+                "must be non-zero for more than one beam",
+            ));
         }
         if self.range_min < 0.0 || self.range_max <= self.range_min {
             return Err(MessageError::invalid(
