@@ -45,7 +45,7 @@ fn tract_matches_the_numpy_forward_pass_batched_and_alone() {
                 .collect()
         })
         .collect();
-    let embedder = MobileNetEmbedder::new(2).unwrap();
+    let mut embedder = MobileNetEmbedder::new(2).unwrap();
     let mut batch = synthetic_input(0);
     batch.extend(synthetic_input(1));
     let got = embedder.run_tensor(batch, 2).unwrap();

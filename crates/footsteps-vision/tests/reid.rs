@@ -67,4 +67,44 @@ fn ccf_test_accuracy_is_at_least_95_percent() {
     let acc = correct as f64 / total as f64;
     eprintln!("accuracy {correct}/{total} = {acc:.3}");
     assert!(acc >= 0.95, "accuracy {acc}");
+
+    // Online learning: feed back p05–p09 as confirmed leader and n08–n09 as rejected, with
+    // a small capacity so that eviction happens; the rest must still be classified right.
+    let params = KnnParams {
+        capacity: 8,
+        ..KnnParams::default()
+    };
+    let mut online = KnnRecogniser::new(
+        params,
+        Gallery::from_dir(&common::testdata("gallery"), &mut embedder).unwrap(),
+    )
+    .unwrap();
+    let feedback = ["p05", "p06", "p07", "p08", "p09"];
+    let rejected = ["n08-01", "n08-02", "n09-01", "n09-02"];
+    for (name, e) in set.names.iter().zip(&set.embeddings) {
+        if bootstrap.contains(&name.as_str()) {
+            online.add_positive(e, true).unwrap();
+        }
+    }
+    for (name, e) in set.names.iter().zip(&set.embeddings) {
+        if feedback.contains(&name.as_str()) {
+            online.add_positive(e, false).unwrap();
+        } else if rejected.contains(&name.as_str()) {
+            online.add_negative(e).unwrap();
+        }
+    }
+    assert_eq!(online.num_positives(), 8);
+    assert_eq!(online.num_negatives(), 8);
+    let seen: Vec<&str> = bootstrap
+        .iter()
+        .chain(&feedback)
+        .chain(&rejected)
+        .copied()
+        .collect();
+    let (correct, total) = accuracy(&online, &set, &seen);
+    assert_eq!(total, 15);
+    assert!(
+        correct as f64 / total as f64 >= 0.95,
+        "online accuracy {correct}/{total}"
+    );
 }

@@ -89,6 +89,31 @@ pub fn non_max_suppression(
 #[allow(clippy::unwrap_used)]
 mod tests {
     use super::*;
+    use proptest::prelude::*;
+
+    proptest! {
+        #[test]
+        fn kept_boxes_are_sorted_and_overlap_at_most_the_threshold(
+            raw in proptest::collection::vec((0.0..1.0f32, 0.0..1.0f32, 0.01..0.5f32, 0.01..0.5f32, 0.0..1.0f32), 0..40),
+            iou in 0.1..0.9f32,
+        ) {
+            let boxes: Vec<NormBox> = raw.iter().map(|&(y, x, h, w, _)| NormBox { ymin: y, xmin: x, ymax: y + h, xmax: x + w }).collect();
+            let scores: Vec<f32> = raw.iter().map(|r| r.4).collect();
+            let kept = non_max_suppression(&boxes, &scores, iou, 100);
+            prop_assert!(kept.windows(2).all(|w| scores[w[0]] >= scores[w[1]]));
+            for (i, &a) in kept.iter().enumerate() {
+                for &b in &kept[i + 1..] {
+                    prop_assert!(boxes[a].iou(&boxes[b]) <= iou);
+                }
+            }
+            // Every dropped box overlaps a kept box with a score at least its own.
+            for j in 0..boxes.len() {
+                if !kept.contains(&j) {
+                    prop_assert!(kept.iter().any(|&k| scores[k] >= scores[j] && boxes[k].iou(&boxes[j]) > iou));
+                }
+            }
+        }
+    }
 
     #[test]
     fn zero_encoding_decodes_to_the_anchor() {

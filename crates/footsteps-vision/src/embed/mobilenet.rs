@@ -19,10 +19,15 @@ const MEAN: [f32; 3] = [0.485, 0.456, 0.406];
 /// ImageNet channel standard deviations.
 const STD: [f32; 3] = [0.229, 0.224, 0.225];
 
-/// The MobileNetV2 embedder: loaded and optimised once, run on batches of crops.
+/// The MobileNetV2 embedder: loaded once, run on batches of crops.
+///
+/// tract optimises much better for a concrete batch size than for a symbolic one, so one
+/// plan per batch size is built (lazily, at most `max_batch` of them) from the parsed
+/// model and kept.
 #[derive(Debug)]
 pub struct MobileNetEmbedder {
-    plan: Arc<TypedRunnableModel>,
+    model: InferenceModel,
+    plans: std::collections::BTreeMap<usize, Arc<TypedRunnableModel>>,
     max_batch: usize,
     file: PathBuf,
 }
@@ -69,24 +74,47 @@ impl MobileNetEmbedder {
             }
             .into());
         }
-        let plan = tract_onnx::onnx()
+        let model = tract_onnx::onnx()
             .model_for_path(file)
-            .and_then(|m| m.into_optimized())
-            .and_then(|m| m.into_runnable())
             .map_err(|e| ModelError::Corrupt {
                 file: file.to_path_buf(),
                 reason: format!("{e:#}"),
             })?;
-        Ok(Self {
-            plan,
+        let mut embedder = Self {
+            model,
+            plans: Default::default(),
             max_batch,
             file: file.to_path_buf(),
-        })
+        };
+        // Build the single-crop plan now so that a broken graph fails at load time.
+        embedder.plan(1)?;
+        Ok(embedder)
+    }
+
+    /// The optimised plan for batches of `n` crops, built on first use.
+    fn plan(&mut self, n: usize) -> Result<Arc<TypedRunnableModel>, EmbedError> {
+        if let Some(plan) = self.plans.get(&n) {
+            return Ok(plan.clone());
+        }
+        let side = EMBEDDER_INPUT_SIDE as usize;
+        let plan = self
+            .model
+            .clone()
+            .with_input_fact(0, f32::fact([n, 3, side, side]).into())
+            .and_then(|m| m.into_optimized())
+            .and_then(|m| m.into_runnable())
+            .map_err(|e| ModelError::Corrupt {
+                file: self.file.clone(),
+                reason: format!("{e:#}"),
+            })?;
+        self.plans.insert(n, plan.clone());
+        Ok(plan)
     }
 
     /// Runs the network on a preprocessed NCHW batch of `n` inputs and returns the raw
     /// (not normalised) 1280-d features of each.
-    pub fn run_tensor(&self, data: Vec<f32>, n: usize) -> Result<Vec<Vec<f32>>, EmbedError> {
+    pub fn run_tensor(&mut self, data: Vec<f32>, n: usize) -> Result<Vec<Vec<f32>>, EmbedError> {
+        let plan = self.plan(n)?;
         let side = EMBEDDER_INPUT_SIDE as usize;
         let inference = |reason: String| ModelError::Inference {
             file: self.file.clone(),
@@ -94,8 +122,7 @@ impl MobileNetEmbedder {
         };
         let input = tract_ndarray::Array4::from_shape_vec((n, 3, side, side), data)
             .map_err(|e| inference(format!("input tensor: {e}")))?;
-        let outputs = self
-            .plan
+        let outputs = plan
             .run(tvec!(Tensor::from(input).into()))
             .map_err(|e| inference(format!("{e:#}")))?;
         let features = outputs

@@ -1,7 +1,6 @@
 //! Helpers shared by the integration tests that need the real networks.
 
 #![allow(clippy::unwrap_used)]
-
 #![allow(dead_code)]
 
 use std::path::PathBuf;
