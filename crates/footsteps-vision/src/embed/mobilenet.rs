@@ -55,7 +55,8 @@ pub fn preprocess_embedder(crop: &RgbImage, out: &mut [f32]) {
 
 impl MobileNetEmbedder {
     /// Loads the embedder from the models folder; batches are split into chunks of at
-    /// most `max_batch` crops (8 is a good value on a CPU: larger ones gain little).
+    /// most `max_batch` crops. Use 1 on a CPU: measured with tract 0.23.9 on the 2-core
+    /// EPYC, a batch-8 plan costs more per crop (62 ms) than eight batch-1 runs (32 ms each).
     pub fn new(max_batch: usize) -> Result<Self, EmbedError> {
         Self::from_file(&model_path(EMBEDDER_FILE)?, max_batch)
     }

@@ -81,7 +81,7 @@ pub fn run(args: IdentifyArgs) -> anyhow::Result<()> {
                 "no --gallery given and the workspace (with testdata/vision/gallery) was not found",
             )?,
     };
-    let mut embedder = MobileNetEmbedder::new(8)?;
+    let mut embedder = MobileNetEmbedder::new(1)?;
     let gallery = Gallery::from_dir(&gallery_dir, &mut embedder)?;
     let knn = KnnRecogniser::new(KnnParams::default(), gallery)?;
     let params = IdentifierParams {

@@ -75,7 +75,7 @@ fn embed_dir(dir: &Path, embedder: &mut MobileNetEmbedder) -> anyhow::Result<Vec
 /// Runs `footsteps reid`.
 pub fn run(args: ReidArgs) -> anyhow::Result<()> {
     footsteps_vision::models::ensure_models()?;
-    let mut embedder = MobileNetEmbedder::new(8)?;
+    let mut embedder = MobileNetEmbedder::new(1)?;
     let gallery = Gallery::from_dir(&args.negatives, &mut embedder)?;
     let params = KnnParams {
         k: args.k,
