@@ -33,6 +33,7 @@ use footsteps_core::{
     CameraFrame, CameraIntrinsics, LaserScan, Message, OccupancyGrid, Odometry, PersonObservations,
     Point2, Pose2, Timestamp, Twist,
 };
+use footsteps_estimation::camera::{CameraParams, box_depth};
 use footsteps_estimation::filter::LeaderEstimate;
 use footsteps_estimation::fusion::FusionState;
 use footsteps_estimation::leader::{LeaderError, LeaderTracker, LeaderUpdate};
@@ -333,7 +334,8 @@ impl Follower {
         };
         let estimate = identifier.step_frame(frame.stamp, &frame.rgb, prior)?;
         if let Some(leader) = estimate.leader
-            && let Some(depth_m) = median_depth_in_centre(frame, &leader.bbox)
+            && let Ok(depth) = box_depth(&frame.depth, &leader.bbox, &CameraParams::default())
+            && let depth_m = depth.depth_m
             && let Some(point) = box_to_lidar(
                 &leader.bbox,
                 depth_m + self.params.depth_to_body_centre_m,
@@ -412,31 +414,4 @@ impl Follower {
             self.state = next;
         }
     }
-}
-
-/// The median of the valid depth pixels in the central half of a box: the person's body,
-/// not the background that fills the box's corners.
-fn median_depth_in_centre(frame: &CameraFrame, bbox: &footsteps_core::BoxPx) -> Option<f64> {
-    let inner = footsteps_core::BoxPx::new(
-        bbox.x + 0.25 * bbox.w,
-        bbox.y + 0.25 * bbox.h,
-        0.5 * bbox.w,
-        0.5 * bbox.h,
-    )
-    .clipped(frame.depth.width_px as f64, frame.depth.height_px as f64);
-    if !inner.is_valid() {
-        return None;
-    }
-    let mut depths: Vec<f32> = Vec::new();
-    for v in inner.y.floor() as u32..(inner.y + inner.h).ceil() as u32 {
-        for u in inner.x.floor() as u32..(inner.x + inner.w).ceil() as u32 {
-            depths.extend(frame.depth.get(u, v));
-        }
-    }
-    if depths.is_empty() {
-        return None;
-    }
-    let mid = depths.len() / 2;
-    depths.select_nth_unstable_by(mid, f32::total_cmp);
-    Some(depths[mid] as f64)
 }
