@@ -27,6 +27,14 @@ use std::f64::consts::PI;
 const G1_TOLERANCE: f64 = 1e-14;
 /// A fit whose final `|g(A)|` exceeds this is reported as not converged.
 const G1_ACCEPT: f64 = 1e-10;
+/// A Newton step at most this long ends the iteration with a Taylor update, once the
+/// iteration is seen to converge quadratically: the error left in `A` (~step²·|g″/2g′|)
+/// and in `X_0` (~step²·|X_0″|/2) is then ≤ 1e-14. (Measured |g″/2g′|: 5e-6 to 0.06.)
+const G1_TAYLOR_STEP: f64 = 1e-7;
+/// Quadratic convergence is taken as shown when `|step| ≤ this · previous_step²`.
+const G1_QUADRATIC_RATIO: f64 = 1.0;
+/// Without a previous step to judge convergence by, the first step must be this short.
+const G1_TAYLOR_STEP_FIRST: f64 = 1e-10;
 /// Newton iteration cap (the guess needs ≤ 5 in practice).
 const G1_MAX_ITERATIONS: usize = 30;
 
@@ -108,10 +116,24 @@ pub fn fit_g1_with_derivatives(
     let mut a = initial_guess(phi0, phi1);
     let mut iterations = 0;
     let (mut xs, mut ys) = generalized_fresnel(2.0 * a, delta - a, phi0);
+    let mut previous_step = 0.0;
     while ys[0].abs() > G1_TOLERANCE && iterations < G1_MAX_ITERATIONS {
         let dg = xs[2] - xs[1];
-        a -= ys[0] / dg;
+        let step = -ys[0] / dg;
+        a += step;
         iterations += 1;
+        let quadratic = step.abs() <= G1_QUADRATIC_RATIO * previous_step * previous_step;
+        if step.abs() <= G1_TAYLOR_STEP && (quadratic || step.abs() <= G1_TAYLOR_STEP_FIRST) {
+            // Newton's error after this step is ~step², at rounding level, so the
+            // integrals at the new A follow from first-order Taylor terms instead of one
+            // more (the most expensive) evaluation: dX_0/dA = Y_1 − Y_2, dY_0/dA = X_2 − X_1.
+            // X_1, X_2, Y_1, Y_2 stay at the previous A; they only feed the derivatives,
+            // whose relative error is then ~step, harmless for the spline's Jacobian.
+            xs[0] += (ys[1] - ys[2]) * step;
+            ys[0] += dg * step;
+            break;
+        }
+        previous_step = step;
         (xs, ys) = generalized_fresnel(2.0 * a, delta - a, phi0);
     }
     let accepted = ys[0].abs() <= G1_ACCEPT && xs[0] > 0.0;

@@ -15,12 +15,12 @@
 //!   integrals `I_m(b) = ∫₀¹ τᵐ e^{i b τ} dτ`, computed by forward recursion for `m ≤ |b|`
 //!   and backward (Miller) recursion for `m > |b|`, the direction in which each is stable.
 //!
-//! `C` and `S` themselves use their power series for `|x| < 1.5`, the Laplace continued
-//! fraction of `erfc` (modified Lentz) for `|x| > 6.25`, and in between a short step from
-//! the nearest of ten tabulated nodes `x0 = 1.5, 2.0, …, 6.0` (values from the continued
-//! fraction, computed once): `F(x) = F(x0) + e^{iπx0²/2}·h·(X_0 + iY_0)(πh², πx0h)`,
-//! `h = x − x0`, `|h| ≤ 1/4`, by the small-`a` series. The continued fraction needs
-//! ~110 iterations at 1.5 but ~13 at 6, so the table keeps every evaluation cheap.
+//! `C` and `S` themselves use the Laplace continued fraction of `erfc` (modified Lentz)
+//! for `|x| ≥ 6.25`, and below a Taylor table: 101 nodes `x0 = j/16` whose values come
+//! once from the power series (`x0 < 1.5`) or the continued fraction, each with 18 Taylor
+//! coefficients, so an evaluation is one table look-up and an 18-term Horner sum
+//! (`|h| ≤ 1/32`), with no trigonometric call. The continued fraction needs ~110
+//! iterations at 1.5 and the series ~30 terms, which is why neither is used per call.
 
 mod complex;
 
@@ -28,14 +28,18 @@ pub(crate) use complex::Complex;
 
 use std::f64::consts::{FRAC_PI_2, PI};
 
-/// Below this `|x|` the Fresnel power series is summed; above, the `erfc` continued fraction.
+/// Below this `|x|` the tabulated nodes take their values from the Fresnel power series,
+/// above from the `erfc` continued fraction (each is fast and exact on its side).
 const SERIES_X_MAX: f64 = 1.5;
-/// Up to this `|x|` the Fresnel integrals step from a tabulated node.
+/// Up to this `|x|` the Fresnel integrals come from the Taylor table.
 const TABLE_X_MAX: f64 = 6.25;
-/// Spacing of the tabulated nodes, starting at `SERIES_X_MAX`.
-const TABLE_STEP: f64 = 0.5;
-/// Number of tabulated nodes (1.5, 2.0, …, 6.0).
-const TABLE_NODES: usize = 10;
+/// Tabulated nodes per unit of `x` (nodes at `j/16`, so every step is `|h| ≤ 1/32`).
+const TABLE_NODES_PER_UNIT: f64 = 16.0;
+/// Number of tabulated nodes (0, 1/16, …, 6.25).
+const TABLE_NODES: usize = 101;
+/// Taylor coefficients per node: the last kept term at `x0 = 6.25`, `|h| = 1/32` is
+/// `≈ (π x0 |h|)^17 / 17! · |h| ≈ 2e-20`.
+const TAYLOR_TERMS: usize = 18;
 /// Below this `|a|` the generalised integrals use the small-`a` series.
 const SMALL_A_MAX: f64 = 1.0;
 /// Relative size of the last kept term of every series.
@@ -72,10 +76,8 @@ pub fn fresnel_cs(x: f64) -> (f64, f64) {
         return (0.5f64.copysign(x), 0.5f64.copysign(x));
     }
     let ax = x.abs();
-    let (c, s) = if ax < SERIES_X_MAX {
-        fresnel_series(ax)
-    } else if ax < TABLE_X_MAX {
-        fresnel_from_node(ax)
+    let (c, s) = if ax < TABLE_X_MAX {
+        fresnel_from_table(ax)
     } else {
         fresnel_continued_fraction(ax)
     };
@@ -88,8 +90,8 @@ fn fresnel_series(x: f64) -> (f64, f64) {
     let mut term = Complex::new(x, 0.0);
     let mut sum = term;
     for k in 1..60 {
-        term = term.mul_i().scale(z / k as f64);
-        let contribution = term.scale(1.0 / (2 * k + 1) as f64);
+        term = term.mul_i().scale(z * recip(k));
+        let contribution = term.scale(recip(2 * k + 1));
         sum = sum + contribution;
         if contribution.norm1() < SERIES_EPS * sum.norm1() {
             break;
@@ -98,27 +100,51 @@ fn fresnel_series(x: f64) -> (f64, f64) {
     (sum.re, sum.im)
 }
 
-/// `C + iS` at the tabulated nodes, from the continued fraction (computed once).
-fn node_values() -> &'static [Complex; TABLE_NODES] {
-    static NODES: std::sync::OnceLock<[Complex; TABLE_NODES]> = std::sync::OnceLock::new();
-    NODES.get_or_init(|| {
-        let mut out = [Complex::ZERO; TABLE_NODES];
-        for (j, v) in out.iter_mut().enumerate() {
-            let (c, s) = fresnel_continued_fraction(SERIES_X_MAX + TABLE_STEP * j as f64);
-            *v = Complex::new(c, s);
+/// The Taylor expansion of `C + iS` about one node `x0`: coefficient `n` multiplies `hⁿ`.
+type TaylorNode = [Complex; TAYLOR_TERMS];
+
+/// The Taylor table (computed once, ~29 KB).
+///
+/// With `g(t) = e^{iπt²/2}` expanded about `x0` as `Σ cₙ hⁿ`, `g′ = iπt·g` gives
+/// `c₀ = e^{iπx0²/2}`, `(n+1)·c_{n+1} = iπ(x0·cₙ + c_{n−1})`, and integrating term by term
+/// `F(x0 + h) = F(x0) + Σ cₙ h^{n+1}/(n+1)`. Every coefficient comes out with a relative
+/// rounding of a few ulps, and the terms shrink at least as fast as `(π x0 |h|)ⁿ/n!`.
+fn taylor_table() -> &'static [TaylorNode; TABLE_NODES] {
+    static TABLE: std::sync::OnceLock<[TaylorNode; TABLE_NODES]> = std::sync::OnceLock::new();
+    TABLE.get_or_init(|| {
+        let mut table = [[Complex::ZERO; TAYLOR_TERMS]; TABLE_NODES];
+        for (j, node) in table.iter_mut().enumerate() {
+            let x0 = j as f64 / TABLE_NODES_PER_UNIT;
+            let (c, s) = if x0 < SERIES_X_MAX {
+                fresnel_series(x0)
+            } else {
+                fresnel_continued_fraction(x0)
+            };
+            node[0] = Complex::new(c, s);
+            let mut previous = Complex::ZERO;
+            let mut current = Complex::cis(FRAC_PI_2 * x0 * x0);
+            for n in 0..TAYLOR_TERMS - 1 {
+                node[n + 1] = current.scale(recip(n + 1));
+                let next = (current.scale(x0) + previous)
+                    .mul_i()
+                    .scale(PI * recip(n + 1));
+                previous = current;
+                current = next;
+            }
         }
-        out
+        table
     })
 }
 
-/// `C + iS` by a step of at most 1/4 from the nearest tabulated node (`1.5 ≤ x < 6.25`).
-fn fresnel_from_node(x: f64) -> (f64, f64) {
-    let j = (((x - SERIES_X_MAX) / TABLE_STEP).round() as usize).min(TABLE_NODES - 1);
-    let x0 = SERIES_X_MAX + TABLE_STEP * j as f64;
-    let h = x - x0;
-    // ∫_{x0}^{x} e^{iπt²/2} dt with t = x0 + hτ.
-    let step = Complex::cis(FRAC_PI_2 * x0 * x0) * small_a_k0(PI * h * h, PI * x0 * h).scale(h);
-    let v = node_values()[j] + step;
+/// `C + iS` from the nearest node of the Taylor table (`0 ≤ x < 6.25`), by Horner's rule.
+fn fresnel_from_table(x: f64) -> (f64, f64) {
+    let j = ((x * TABLE_NODES_PER_UNIT).round() as usize).min(TABLE_NODES - 1);
+    let h = x - j as f64 / TABLE_NODES_PER_UNIT;
+    let node = &taylor_table()[j];
+    let mut v = node[TAYLOR_TERMS - 1];
+    for coefficient in node[..TAYLOR_TERMS - 1].iter().rev() {
+        v = v.scale(h) + *coefficient;
+    }
     (v.re, v.im)
 }
 
@@ -227,16 +253,22 @@ fn a_terms(a: f64) -> usize {
 fn moments(b: f64, out: &mut [Complex]) {
     let m_max = out.len() - 1;
     let abs_b = b.abs();
-    let eb = Complex::cis(b);
+    // One sin/cos pair of b/2 gives both I_0 = e^{ib/2}·sin(b/2)/(b/2) and e^{ib}.
+    let half = 0.5 * b;
+    let (sin_half, cos_half) = half.sin_cos();
+    let half_turn = Complex::new(cos_half, sin_half);
+    let eb = Complex::new(
+        cos_half * cos_half - sin_half * sin_half,
+        2.0 * sin_half * cos_half,
+    );
     // Forward recursion I_m = (e^{ib} − m I_{m−1}) / (ib) loses nothing while m ≤ |b|.
     let forward_top = (abs_b.floor() as usize).min(m_max);
-    let half = 0.5 * b;
     let sinc = if half.abs() < 1e-4 {
         1.0 - half * half / 6.0
     } else {
-        half.sin() / half
+        sin_half / half
     };
-    out[0] = Complex::cis(half).scale(sinc);
+    out[0] = half_turn.scale(sinc);
     for m in 1..=forward_top {
         let num = eb - out[m - 1].scale(m as f64);
         // Division by i·b: (re + i im)/(i b) = (im − i re)/b.

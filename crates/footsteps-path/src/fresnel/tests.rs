@@ -80,11 +80,15 @@ fn generalized_fresnel_matches_mpmath_in_both_regimes() {
 }
 
 #[test]
-fn table_steps_agree_with_the_continued_fraction() {
-    for k in 0..=400 {
-        let x = 1.5 + 4.75 * k as f64 / 400.0;
-        let (c1, s1) = fresnel_from_node(x);
-        let (c2, s2) = fresnel_continued_fraction(x);
+fn taylor_table_agrees_with_the_series_and_the_continued_fraction() {
+    for k in 0..=1250 {
+        let x = 6.25 * k as f64 / 1250.0 * 0.99999;
+        let (c1, s1) = fresnel_from_table(x);
+        let (c2, s2) = if x < 1.5 {
+            fresnel_series(x)
+        } else {
+            fresnel_continued_fraction(x)
+        };
         assert!(
             (c1 - c2).abs() < 3e-15 && (s1 - s2).abs() < 3e-15,
             "x = {x}: {c1} {s1} vs {c2} {s2}"
