@@ -6,5 +6,7 @@ pub mod detect;
 pub mod embed;
 pub mod identify;
 pub mod models;
+pub mod profile;
 pub mod reid;
+pub mod resample;
 pub mod track;

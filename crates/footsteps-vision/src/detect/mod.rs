@@ -6,12 +6,13 @@
 //! those above the score threshold and suppresses overlaps, all in Rust.
 
 pub mod anchors;
+mod fold;
 mod image_io;
 pub mod nms;
 mod ssd;
 
 pub use image_io::{ImageDirError, ImageError, image_files_in, load_rgb, to_rgb};
-pub use ssd::{SsdDetector, preprocess_ssd};
+pub use ssd::{SSD_INPUT_SIDE, SsdDetector, preprocess_ssd, ssd_typed_model, ssd_typed_model_with};
 
 use footsteps_core::{BoxPx, RgbImage};
 

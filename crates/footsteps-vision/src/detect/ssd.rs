@@ -3,14 +3,15 @@
 use std::path::{Path, PathBuf};
 
 use footsteps_core::{BoxPx, RgbImage};
-use image::imageops::FilterType;
 use tract_tensorflow::prelude::*;
 use tract_tensorflow::tfpb::tensorflow::{DataType, GraphDef};
 
 use super::anchors::{Anchor, NUM_ANCHORS, ssd_anchors};
+use super::fold::fold_depthwise_batch_norms;
 use super::nms::{NormBox, decode, non_max_suppression};
 use super::{DetectError, Detection, DetectorParams, PersonDetector};
 use crate::models::{DETECTOR_FILE, ModelError, model_path};
+use crate::resample::resize_rgb_f32;
 
 /// Side of the square network input (px).
 pub const SSD_INPUT_SIDE: u32 = 300;
@@ -25,6 +26,9 @@ const LOGITS_NODE: &str = "concat_1";
 #[derive(Debug)]
 pub struct SsdDetector {
     plan: std::sync::Arc<TypedRunnableModel>,
+    /// One execution state, kept between frames: `plan.run` would build a new one (and
+    /// its scratch buffers) per call, which costs about a tenth of the network's time.
+    state: TypedSimpleState,
     anchors: Vec<Anchor>,
     params: DetectorParams,
     file: PathBuf,
@@ -33,24 +37,26 @@ pub struct SsdDetector {
 /// Resizes a frame to 300x300 (bilinear, antialiased when shrinking, like PIL's) and maps
 /// each channel value `p` to `p·2/255 − 1`: the tensor [1, 300, 300, 3] (NHWC, RGB) that the
 /// graph's own preprocessing would produce.
+///
+/// The resize ([`crate::resample::resize_rgb_f32`]) writes straight into the tensor's
+/// buffer; only the affine normalisation runs over it afterwards.
 pub fn preprocess_ssd(frame: &RgbImage) -> Tensor {
-    let side = SSD_INPUT_SIDE;
-    let resized = if frame.dimensions() == (side, side) {
-        frame.clone()
+    let side = SSD_INPUT_SIDE as usize;
+    let mut data = vec![0.0f32; side * side * 3];
+    if frame.dimensions() == (SSD_INPUT_SIDE, SSD_INPUT_SIDE) {
+        for (d, &p) in data.iter_mut().zip(frame.as_raw()) {
+            *d = f32::from(p);
+        }
     } else {
-        image::imageops::resize(frame, side, side, FilterType::Triangle)
-    };
-    let data: Vec<f32> = resized
-        .as_raw()
-        .iter()
-        .map(|&p| f32::from(p) * (2.0 / 255.0) - 1.0)
-        .collect();
+        resize_rgb_f32(frame, SSD_INPUT_SIDE, SSD_INPUT_SIDE, &mut data);
+    }
+    // The reference (and the graph's training data) saw whole 8-bit levels: round first.
+    data.iter_mut()
+        .for_each(|v| *v = v.round() * (2.0 / 255.0) - 1.0);
     // The length is 300·300·3 by construction, so the shape always matches.
-    tract_ndarray::Array4::from_shape_vec((1, side as usize, side as usize, 3), data)
+    tract_ndarray::Array4::from_shape_vec((1, side, side, 3), data)
         .map(Tensor::from)
-        .unwrap_or_else(|_| {
-            Tensor::zero::<f32>(&[1, side as usize, side as usize, 3]).unwrap_or_default()
-        })
+        .unwrap_or_else(|_| Tensor::zero::<f32>(&[1, side, side, 3]).unwrap_or_default())
 }
 
 /// Cuts the frozen graph between the preprocessed input and the raw outputs.
@@ -103,6 +109,44 @@ fn cut_graph(mut graph: GraphDef) -> TractResult<GraphDef> {
     Ok(graph)
 }
 
+/// The detector network as a typed (not yet optimised) tract model: the frozen graph cut
+/// between its preprocessing output (`Preprocessor/sub`) and the two raw outputs, with the input fixed to
+/// `[1, 300, 300, 3]` f32 so that every shape in it is concrete.
+///
+/// The batch norms after the depthwise convolutions are folded into their weights first
+/// (see [`super::fold`]). [`SsdDetector`] optimises this once; benches use it (and
+/// [`ssd_typed_model_with`]) to compare optimisation variants.
+pub fn ssd_typed_model(file: &Path) -> Result<TypedModel, ModelError> {
+    ssd_typed_model_with(file, true)
+}
+
+/// [`ssd_typed_model`], with the batch-norm folding on or off (for comparisons: the
+/// results agree to float rounding).
+pub fn ssd_typed_model_with(file: &Path, fold_batch_norms: bool) -> Result<TypedModel, ModelError> {
+    if !file.is_file() {
+        return Err(ModelError::Missing {
+            file: file.to_path_buf(),
+        });
+    }
+    let side = SSD_INPUT_SIDE as usize;
+    (|| {
+        let tf = tract_tensorflow::tensorflow();
+        let mut graph = tf.proto_model_for_path(file)?;
+        if fold_batch_norms {
+            fold_depthwise_batch_norms(&mut graph)?;
+        }
+        let graph = cut_graph(graph)?;
+        let mut model = tf.model_for_proto_model(&graph)?;
+        model.select_outputs_by_name([BOXES_NODE, LOGITS_NODE])?;
+        model.set_input_fact(0, f32::fact([1, side, side, 3]).into())?;
+        model.into_typed()
+    })()
+    .map_err(|e| ModelError::Corrupt {
+        file: file.to_path_buf(),
+        reason: format!("{e:#}"),
+    })
+}
+
 impl SsdDetector {
     /// Loads the detector from the models folder (see [`crate::models`]).
     pub fn new(params: DetectorParams) -> Result<Self, DetectError> {
@@ -134,22 +178,23 @@ impl SsdDetector {
             file: file.to_path_buf(),
             reason: format!("{e:#}"),
         };
-        let side = SSD_INPUT_SIDE as usize;
-        let plan = (|| {
-            let tf = tract_tensorflow::tensorflow();
-            let graph = cut_graph(tf.proto_model_for_path(file)?)?;
-            let mut model = tf.model_for_proto_model(&graph)?;
-            model.select_outputs_by_name([BOXES_NODE, LOGITS_NODE])?;
-            model.set_input_fact(0, f32::fact([1, side, side, 3]).into())?;
-            model.into_optimized()?.into_runnable()
-        })()
-        .map_err(corrupt)?;
+        let plan = ssd_typed_model(file)?
+            .into_optimized()
+            .and_then(|m| m.into_runnable())
+            .map_err(corrupt)?;
+        let state = plan.spawn().map_err(corrupt)?;
         Ok(Self {
             plan,
+            state,
             anchors: ssd_anchors(),
             params,
             file: file.to_path_buf(),
         })
+    }
+
+    /// The optimised plan the detector runs (for profiling, see [`crate::profile`]).
+    pub fn plan(&self) -> &std::sync::Arc<TypedRunnableModel> {
+        &self.plan
     }
 
     /// The parameters in use.
@@ -158,16 +203,29 @@ impl SsdDetector {
     }
 
     /// Runs the network on a preprocessed input and returns the raw outputs: box
-    /// encodings (1917 × 4) and person scores (1917, after the sigmoid).
+    /// encodings (1917 × 4) and person scores (1917, after the sigmoid). Builds a fresh
+    /// execution state; [`Self::run_raw_mut`] reuses the detector's own and is faster.
     pub fn run_raw(&self, input: Tensor) -> Result<(Vec<[f32; 4]>, Vec<f32>), DetectError> {
+        let outputs = self.plan.run(tvec!(input.into()));
+        self.raw_outputs(outputs)
+    }
+
+    /// [`Self::run_raw`] on the detector's kept execution state (what `detect` uses).
+    pub fn run_raw_mut(&mut self, input: Tensor) -> Result<(Vec<[f32; 4]>, Vec<f32>), DetectError> {
+        let outputs = self.state.run(tvec!(input.into()));
+        self.raw_outputs(outputs)
+    }
+
+    /// Checks and unpacks the two output tensors.
+    fn raw_outputs(
+        &self,
+        outputs: TractResult<TVec<TValue>>,
+    ) -> Result<(Vec<[f32; 4]>, Vec<f32>), DetectError> {
         let inference = |reason: String| ModelError::Inference {
             file: self.file.clone(),
             reason,
         };
-        let outputs = self
-            .plan
-            .run(tvec!(input.into()))
-            .map_err(|e| inference(format!("{e:#}")))?;
+        let outputs = outputs.map_err(|e| inference(format!("{e:#}")))?;
         let (boxes, logits) = match outputs.as_slice() {
             [b, l] => (b, l),
             other => {
@@ -216,7 +274,7 @@ impl PersonDetector for SsdDetector {
                 height_px: h,
             });
         }
-        let (encodings, scores) = self.run_raw(preprocess_ssd(frame))?;
+        let (encodings, scores) = self.run_raw_mut(preprocess_ssd(frame))?;
         let mut boxes: Vec<NormBox> = Vec::new();
         let mut kept_scores: Vec<f32> = Vec::new();
         for ((enc, &score), anchor) in encodings.iter().zip(&scores).zip(&self.anchors) {

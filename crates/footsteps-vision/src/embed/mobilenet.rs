@@ -4,11 +4,11 @@ use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
 use footsteps_core::RgbImage;
-use image::imageops::FilterType;
 use tract_onnx::prelude::*;
 
 use super::{AppearanceEmbedder, EmbedError, Embedding, l2_normalised};
 use crate::models::{EMBEDDER_FILE, ModelError, model_path};
+use crate::resample::resize_rgb_f32;
 
 /// Side of the square network input (px).
 pub const EMBEDDER_INPUT_SIDE: u32 = 224;
@@ -28,27 +28,34 @@ const STD: [f32; 3] = [0.229, 0.224, 0.225];
 pub struct MobileNetEmbedder {
     model: InferenceModel,
     plans: std::collections::BTreeMap<usize, Arc<TypedRunnableModel>>,
+    /// One execution state per plan, kept between calls (a fresh state per run rebuilds
+    /// the scratch buffers).
+    states: std::collections::BTreeMap<usize, TypedSimpleState>,
     max_batch: usize,
     file: PathBuf,
 }
 
 /// Writes one crop as normalised NCHW planes into `out` (3·224·224 values): bilinear
-/// resize to 224x224, scale to 0..1, subtract the ImageNet mean, divide by its std.
+/// resize to 224x224 (antialiased when shrinking), scale to 0..1, subtract the ImageNet
+/// mean, divide by its std.
 pub fn preprocess_embedder(crop: &RgbImage, out: &mut [f32]) {
     let side = EMBEDDER_INPUT_SIDE;
-    let resized;
-    let img = if crop.dimensions() == (side, side) {
-        crop
-    } else {
-        resized = image::imageops::resize(crop, side, side, FilterType::Triangle);
-        &resized
-    };
     let plane = (side * side) as usize;
-    for (i, px) in img.as_raw().chunks_exact(3).enumerate() {
-        for c in 0..3 {
-            if let Some(slot) = out.get_mut(c * plane + i) {
-                *slot = (f32::from(px[c]) / 255.0 - MEAN[c]) / STD[c];
-            }
+    let mut rgb = vec![0.0f32; plane * 3];
+    if crop.dimensions() == (side, side) {
+        for (d, &p) in rgb.iter_mut().zip(crop.as_raw()) {
+            *d = f32::from(p);
+        }
+    } else {
+        resize_rgb_f32(crop, side, side, &mut rgb);
+    }
+    // value·gain + offset = (value/255 − mean)/std, per channel.
+    let gain: [f32; 3] = std::array::from_fn(|c| 1.0 / (255.0 * STD[c]));
+    let offset: [f32; 3] = std::array::from_fn(|c| -MEAN[c] / STD[c]);
+    for (c, dst) in out.chunks_mut(plane).take(3).enumerate() {
+        for (d, px) in dst.iter_mut().zip(rgb.chunks_exact(3)) {
+            // Whole 8-bit levels, as an 8-bit resize would give.
+            *d = px[c].round() * gain[c] + offset[c];
         }
     }
 }
@@ -84,6 +91,7 @@ impl MobileNetEmbedder {
         let mut embedder = Self {
             model,
             plans: Default::default(),
+            states: Default::default(),
             max_batch,
             file: file.to_path_buf(),
         };
@@ -92,8 +100,27 @@ impl MobileNetEmbedder {
         Ok(embedder)
     }
 
-    /// The optimised plan for batches of `n` crops, built on first use.
-    fn plan(&mut self, n: usize) -> Result<Arc<TypedRunnableModel>, EmbedError> {
+    /// The network as a typed (not yet optimised) tract model for batches of `n` crops:
+    /// every shape concrete (`[n, 3, 224, 224]` f32 in). Benches use it to compare
+    /// optimisation variants.
+    pub fn typed_model(&self, n: usize) -> Result<TypedModel, EmbedError> {
+        let side = EMBEDDER_INPUT_SIDE as usize;
+        self.model
+            .clone()
+            .with_input_fact(0, f32::fact([n, 3, side, side]).into())
+            .and_then(|m| m.into_typed())
+            .map_err(|e| {
+                ModelError::Corrupt {
+                    file: self.file.clone(),
+                    reason: format!("{e:#}"),
+                }
+                .into()
+            })
+    }
+
+    /// The optimised plan for batches of `n` crops, built on first use and cached (for
+    /// profiling, see [`crate::profile`]).
+    pub fn plan(&mut self, n: usize) -> Result<Arc<TypedRunnableModel>, EmbedError> {
         if let Some(plan) = self.plans.get(&n) {
             return Ok(plan.clone());
         }
@@ -123,7 +150,13 @@ impl MobileNetEmbedder {
         };
         let input = tract_ndarray::Array4::from_shape_vec((n, 3, side, side), data)
             .map_err(|e| inference(format!("input tensor: {e}")))?;
-        let outputs = plan
+        let state = match self.states.entry(n) {
+            std::collections::btree_map::Entry::Occupied(e) => e.into_mut(),
+            std::collections::btree_map::Entry::Vacant(e) => {
+                e.insert(plan.spawn().map_err(|e| inference(format!("{e:#}")))?)
+            }
+        };
+        let outputs = state
             .run(tvec!(Tensor::from(input).into()))
             .map_err(|e| inference(format!("{e:#}")))?;
         let features = outputs

@@ -537,22 +537,20 @@ impl ImageTracker for Csrt {
                 }
             }
         }
-        let (w, h) = (st.ww0 * st.scale, st.wh0 * st.scale);
-        let centres = st.monitor.search_centres(&p.loss, st.cx, st.cy, w, h);
-        let mut best = (f64::NEG_INFINITY, st.cx, st.cy);
-        for (ccx, ccy) in centres {
-            let (ccx, ccy) = (ccx.clamp(0.0, fw), ccy.clamp(0.0, fh));
-            let det = st.detect(frame, ccx, ccy, p);
-            if det.psr > best.0 {
-                best = (det.psr, ccx + det.dx, ccy + det.dy);
-            }
+        let window = (st.ww0 * st.scale, st.wh0 * st.scale);
+        // The monitor is taken out for the search so that the probe may borrow the rest
+        // of the state mutably.
+        let mut monitor = std::mem::take(&mut st.monitor);
+        let search = monitor.search_lost(&p.loss, (st.cx, st.cy), window, (fw, fh), |x, y| {
+            let det = st.detect(frame, x, y, p);
+            (det.psr, det.dx, det.dy)
+        });
+        st.monitor = monitor;
+        if let Some((cx, cy)) = search.reacquired_at {
+            st.cx = cx;
+            st.cy = cy;
         }
-        let lost = !st.monitor.try_reacquire(&p.loss, best.0);
-        if !lost {
-            st.cx = best.1.clamp(0.0, fw);
-            st.cy = best.2.clamp(0.0, fh);
-        }
-        Ok(st.outcome(best.0, lost))
+        Ok(st.outcome(search.confidence, search.reacquired_at.is_none()))
     }
 
     fn name(&self) -> &'static str {

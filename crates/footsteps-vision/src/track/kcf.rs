@@ -115,7 +115,6 @@ struct State {
     kf: Vec<Complex32>,
     acc: Vec<Complex32>,
     resp: Vec<f32>,
-    best_resp: Vec<f32>,
     monitor: LossMonitor,
 }
 
@@ -297,7 +296,6 @@ impl ImageTracker for Kcf {
             kf: vec![zero; n],
             acc: vec![zero; n],
             resp: vec![0.0; n],
-            best_resp: vec![0.0; n],
             monitor: LossMonitor::default(),
         };
         st.learn(frame, 1.0, p);
@@ -349,23 +347,21 @@ impl ImageTracker for Kcf {
                 }
             }
         }
-        let (w, h) = (st.ww0 * st.scale, st.wh0 * st.scale);
-        let centres = st.monitor.search_centres(&p.loss, st.cx, st.cy, w, h);
-        let mut best = (f64::NEG_INFINITY, st.cx, st.cy);
-        for (ccx, ccy) in centres {
-            let (ccx, ccy) = (ccx.clamp(0.0, fw), ccy.clamp(0.0, fh));
-            let det = st.detect(frame, ccx, ccy, st.scale, p);
-            if det.psr > best.0 {
-                best = (det.psr, ccx + det.dx, ccy + det.dy);
-                st.best_resp.copy_from_slice(&st.resp);
-            }
+        let window = (st.ww0 * st.scale, st.wh0 * st.scale);
+        // The monitor is taken out for the search so that the probe may borrow the rest
+        // of the state mutably.
+        let mut monitor = std::mem::take(&mut st.monitor);
+        let scale = st.scale;
+        let search = monitor.search_lost(&p.loss, (st.cx, st.cy), window, (fw, fh), |x, y| {
+            let det = st.detect(frame, x, y, scale, p);
+            (det.psr, det.dx, det.dy)
+        });
+        st.monitor = monitor;
+        if let Some((cx, cy)) = search.reacquired_at {
+            st.cx = cx;
+            st.cy = cy;
         }
-        let lost = !st.monitor.try_reacquire(&p.loss, best.0);
-        if !lost {
-            st.cx = best.1.clamp(0.0, fw);
-            st.cy = best.2.clamp(0.0, fh);
-        }
-        Ok(st.outcome(best.0, lost))
+        Ok(st.outcome(search.confidence, search.reacquired_at.is_none()))
     }
 
     fn name(&self) -> &'static str {

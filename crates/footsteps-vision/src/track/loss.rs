@@ -61,6 +61,15 @@ pub enum Verdict {
     Lost,
 }
 
+/// The result of [`LossMonitor::search_lost`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LostSearch {
+    /// The best candidate's confidence (−∞ when no candidate was tried).
+    pub confidence: f64,
+    /// The re-acquired target centre (px, inside the frame), or `None` while still lost.
+    pub reacquired_at: Option<(f64, f64)>,
+}
+
 /// Running state of loss detection for one tracker.
 #[derive(Debug, Clone, Default)]
 pub struct LossMonitor {
@@ -170,6 +179,39 @@ impl LossMonitor {
             out.extend((0..budget).map(|i| ring[(start + i) % ring.len()]));
         }
         out
+    }
+
+    /// One lost frame's search, the part every tracker shares: asks [`Self::search_centres`]
+    /// for the candidate windows (each clamped to the frame `frame_size`, px), runs
+    /// `probe(cx, cy)` on each (the tracker's detection on a window centred there,
+    /// returning its confidence and the peak's offset `(confidence, dx, dy)` in px), keeps
+    /// the most confident and tries to re-acquire with it ([`Self::try_reacquire`]).
+    ///
+    /// `centre` is the last good centre and `window` the window size (px). A candidate
+    /// whose confidence is NaN never wins.
+    pub fn search_lost(
+        &mut self,
+        p: &LossParams,
+        centre: (f64, f64),
+        window: (f64, f64),
+        frame_size: (f64, f64),
+        mut probe: impl FnMut(f64, f64) -> (f64, f64, f64),
+    ) -> LostSearch {
+        let (fw, fh) = frame_size;
+        let centres = self.search_centres(p, centre.0, centre.1, window.0, window.1);
+        let mut best = (f64::NEG_INFINITY, centre.0, centre.1);
+        for (ccx, ccy) in centres {
+            let (ccx, ccy) = (ccx.clamp(0.0, fw), ccy.clamp(0.0, fh));
+            let (confidence, dx, dy) = probe(ccx, ccy);
+            if confidence > best.0 {
+                best = (confidence, ccx + dx, ccy + dy);
+            }
+        }
+        let reacquired = self.try_reacquire(p, best.0);
+        LostSearch {
+            confidence: best.0,
+            reacquired_at: reacquired.then(|| (best.1.clamp(0.0, fw), best.2.clamp(0.0, fh))),
+        }
     }
 
     /// Whether a lost target's best candidate confidence is good enough to re-acquire;

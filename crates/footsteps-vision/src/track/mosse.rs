@@ -383,24 +383,21 @@ impl ImageTracker for Mosse {
             st.bw.max(st.tw as f64 * st.px_per_sample * 0.5),
             st.bh.max(st.th as f64 * st.px_per_sample * 0.5),
         );
-        let centres = st.monitor.search_centres(&p.loss, st.cx, st.cy, w, h);
-        let mut best = (f64::NEG_INFINITY, st.cx, st.cy);
-        for (ccx, ccy) in centres {
-            let ccx = ccx.clamp(0.0, st.frame_size.0 as f64);
-            let ccy = ccy.clamp(0.0, st.frame_size.1 as f64);
-            let (dx, dy, conf) = st.detect(frame, ccx, ccy, p.psr_exclusion);
-            if conf > best.0 {
-                best = (conf, ccx + dx, ccy + dy);
-            }
-        }
-        if st.monitor.try_reacquire(&p.loss, best.0) {
-            st.cx = best.1;
-            st.cy = best.2;
+        let frame_size = (st.frame_size.0 as f64, st.frame_size.1 as f64);
+        // The monitor is taken out for the search so that the probe may borrow the rest
+        // of the state mutably.
+        let mut monitor = std::mem::take(&mut st.monitor);
+        let search = monitor.search_lost(&p.loss, (st.cx, st.cy), (w, h), frame_size, |x, y| {
+            let (dx, dy, conf) = st.detect(frame, x, y, p.psr_exclusion);
+            (conf, dx, dy)
+        });
+        st.monitor = monitor;
+        if let Some((cx, cy)) = search.reacquired_at {
+            st.cx = cx;
+            st.cy = cy;
             st.clamp_centre();
-            Ok(st.outcome(best.0, false))
-        } else {
-            Ok(st.outcome(best.0, true))
         }
+        Ok(st.outcome(search.confidence, search.reacquired_at.is_none()))
     }
 
     fn name(&self) -> &'static str {

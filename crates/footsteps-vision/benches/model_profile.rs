@@ -1,0 +1,272 @@
+//! Where the detector and the embedder spend their time, and how optimisation variants
+//! compare, all in one process so that the machine's load affects every variant alike.
+//!
+//! `cargo bench -p footsteps-vision --bench model_profile` (prints a report; not criterion:
+//! it times each node of the plan). `PROFILE_RUNS=N` sets the runs per variant (default 10).
+
+#![allow(clippy::unwrap_used, clippy::expect_used, missing_docs)]
+
+use std::time::Instant;
+
+use footsteps_vision::detect::{load_rgb, preprocess_ssd, ssd_typed_model, ssd_typed_model_with};
+use footsteps_vision::embed::{EMBEDDER_INPUT_SIDE, MobileNetEmbedder, preprocess_embedder};
+use footsteps_vision::models::{DETECTOR_FILE, ensure_models, model_path};
+use footsteps_vision::profile::{by_op, multiply_adds, op_counts, profile_plan};
+use tract_onnx::prelude::*;
+use tract_onnx::tract_core::transform::get_transform;
+
+fn testdata(rel: &str) -> std::path::PathBuf {
+    std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("../../testdata/vision")
+        .join(rel)
+}
+
+fn runs() -> usize {
+    std::env::var("PROFILE_RUNS")
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(10)
+}
+
+/// Mean wall time of `plan.run`, which spawns a fresh state per run (ms).
+fn time_plan_spawning(plan: &Arc<TypedRunnableModel>, inputs: &TVec<TValue>, runs: usize) -> f64 {
+    plan.run(inputs.clone()).unwrap();
+    let t = Instant::now();
+    for _ in 0..runs {
+        plan.run(inputs.clone()).unwrap();
+    }
+    t.elapsed().as_secs_f64() * 1e3 / runs as f64
+}
+
+/// Mean wall time of a closure (ms).
+fn time_ms(runs: usize, mut f: impl FnMut()) -> f64 {
+    f();
+    let t = Instant::now();
+    for _ in 0..runs {
+        f();
+    }
+    t.elapsed().as_secs_f64() * 1e3 / runs as f64
+}
+
+/// The preprocessing as it was before `resample`: the `image` crate's Triangle resize to
+/// `u8`, then the affine map.
+fn preprocess_with_image_crate(frame: &image::RgbImage) -> Vec<f32> {
+    let resized = image::imageops::resize(frame, 300, 300, image::imageops::FilterType::Triangle);
+    resized
+        .as_raw()
+        .iter()
+        .map(|&p| f32::from(p) * (2.0 / 255.0) - 1.0)
+        .collect()
+}
+
+/// Mean wall time of `plan.run` with a reused state (ms).
+fn time_plan(plan: &Arc<TypedRunnableModel>, inputs: &TVec<TValue>, runs: usize) -> f64 {
+    let mut state = plan.spawn().unwrap();
+    state.run(inputs.clone()).unwrap();
+    let t = Instant::now();
+    for _ in 0..runs {
+        state.run(inputs.clone()).unwrap();
+    }
+    t.elapsed().as_secs_f64() * 1e3 / runs as f64
+}
+
+fn report(label: &str, plan: &Arc<TypedRunnableModel>, inputs: &TVec<TValue>) {
+    let (nodes, total_ms) = profile_plan(plan, inputs, runs()).unwrap();
+    let macs: f64 = nodes.iter().map(|n| n.multiply_adds).sum();
+    let mm: Vec<_> = nodes.iter().filter(|n| n.op == "OptMatMul").collect();
+    let mm_ms: f64 = mm.iter().map(|n| n.mean_ms).sum();
+    let mm_macs: f64 = mm.iter().map(|n| n.multiply_adds).sum();
+    println!(
+        "\n== {label}: {total_ms:.2} ms per run (profiled), {:.0} M multiply-adds = {:.1} GFLOP/s overall, matrix products {:.1} GFLOP/s",
+        macs / 1e6,
+        2.0 * macs / (total_ms * 1e6),
+        2.0 * mm_macs / (mm_ms * 1e6)
+    );
+    println!("-- per operator kind:");
+    for c in by_op(&nodes).iter().take(12) {
+        println!("{:>9.3} ms  {:4} nodes  {}", c.mean_ms, c.nodes, c.op);
+    }
+    println!("-- top nodes:");
+    for n in nodes.iter().take(12) {
+        let facts = plan.model().node_input_facts(n.id).unwrap();
+        let shape = facts
+            .first()
+            .map(|f| format!("{:?}", f.shape))
+            .unwrap_or_default();
+        let gflops = 2.0 * n.multiply_adds / (n.mean_ms * 1e6);
+        println!(
+            "{:>9.3} ms  {:>6.1} GFLOP/s  {:<14} {} in {}",
+            n.mean_ms, gflops, n.op, n.name, shape
+        );
+    }
+}
+
+fn counts(label: &str, model: &TypedModel) {
+    let list: Vec<String> = op_counts(model)
+        .into_iter()
+        .map(|(op, n)| format!("{op}×{n}"))
+        .collect();
+    println!("\n== {label} op counts: {}", list.join(", "));
+}
+
+fn detector() {
+    let file = model_path(DETECTOR_FILE).unwrap();
+    let frame = load_rgb(&testdata("tennis/00000.jpg")).unwrap();
+    let input: TVec<TValue> = tvec!(preprocess_ssd(&frame).into());
+    let typed = ssd_typed_model(&file).unwrap();
+    let unfolded_typed = ssd_typed_model_with(&file, false).unwrap();
+    let optimised = typed.clone().into_optimized().unwrap();
+    counts("detector (batch norms folded, optimised)", &optimised);
+    let unfolded_optimised = unfolded_typed.clone().into_optimized().unwrap();
+    counts("detector (not folded, optimised)", &unfolded_optimised);
+    show(&optimised);
+    let plan = optimised.into_runnable().unwrap();
+    let unfolded = unfolded_optimised.into_runnable().unwrap();
+    report("detector f32, folded, optimised", &plan, &input);
+    report("detector f32, not folded, optimised", &unfolded, &input);
+
+    let decluttered = typed.clone().into_decluttered().unwrap();
+    println!(
+        "detector multiply-adds (decluttered model): {:.0} M",
+        multiply_adds(&decluttered) / 1e6
+    );
+    let plain = decluttered.into_runnable().unwrap();
+
+    let mut half = typed.clone();
+    half.transform(&*get_transform("f32_to_f16").unwrap().unwrap())
+        .unwrap();
+    let half_plan = half.into_optimized().unwrap().into_runnable().unwrap();
+    let half_input: TVec<TValue> = tvec!(
+        preprocess_ssd(&frame)
+            .cast_to::<f16>()
+            .unwrap()
+            .into_owned()
+            .into()
+    );
+    let r = runs();
+    println!("\n== detector variants, same process, {r} runs each (ms per run):");
+    for round in 0..3 {
+        println!(
+            "round {round}: preprocess 854x480 -> 300x300: resample {:.2}, image crate {:.2}; network: folded {:.2}, not folded {:.2}, folded with a state per run {:.2}",
+            time_ms(4 * r, || {
+                std::hint::black_box(preprocess_ssd(&frame));
+            }),
+            time_ms(4 * r, || {
+                std::hint::black_box(preprocess_with_image_crate(&frame));
+            }),
+            time_plan(&plan, &input, r),
+            time_plan(&unfolded, &input, r),
+            time_plan_spawning(&plan, &input, r),
+        );
+    }
+    println!(
+        "once: not optimised (decluttered only) {:.1}, f16 {:.1}",
+        time_plan(&plain, &input, 2),
+        time_plan(&half_plan, &half_input, 2)
+    );
+    let a = plan.run(input.clone()).unwrap();
+    let b = unfolded.run(input.clone()).unwrap();
+    for (x, y) in a.iter().zip(&b) {
+        let x = x.to_plain_array_view::<f32>().unwrap();
+        let y = y.to_plain_array_view::<f32>().unwrap();
+        let d = x
+            .iter()
+            .zip(y.iter())
+            .map(|(p, q)| (p - q).abs())
+            .fold(0.0f32, f32::max);
+        println!("folded vs not folded: max abs difference of an output {d:.2e}");
+    }
+}
+
+/// Prints the nodes whose names contain `$PROFILE_SHOW`, with their inputs' operators, to
+/// see why something was not fused.
+fn show(model: &TypedModel) {
+    let Ok(pattern) = std::env::var("PROFILE_SHOW") else {
+        return;
+    };
+    for node in model.nodes() {
+        if node.name.contains(&pattern) {
+            let inputs: Vec<String> = node
+                .inputs
+                .iter()
+                .map(|i| {
+                    let n = model.node(i.node);
+                    format!("{}:{}", n.op().name(), n.name)
+                })
+                .collect();
+            println!(
+                "  {} [{}] <- {}",
+                node.name,
+                node.op().name(),
+                inputs.join(", ")
+            );
+        }
+    }
+}
+
+fn embedder() {
+    let mut emb = MobileNetEmbedder::new(8).unwrap();
+    let crop = load_rgb(&testdata("ccf/p01.jpg")).unwrap();
+    let side = EMBEDDER_INPUT_SIDE as usize;
+    let per = 3 * side * side;
+    let batch_input = |n: usize| -> TVec<TValue> {
+        let mut data = vec![0.0f32; per * n];
+        for slot in data.chunks_exact_mut(per) {
+            preprocess_embedder(&crop, slot);
+        }
+        let a = tract_ndarray::Array4::from_shape_vec((n, 3, side, side), data).unwrap();
+        tvec!(Tensor::from(a).into())
+    };
+    counts(
+        "embedder batch 1 (optimised)",
+        &emb.typed_model(1).unwrap().into_optimized().unwrap(),
+    );
+    println!(
+        "embedder multiply-adds (decluttered model): {:.0} M",
+        multiply_adds(&emb.typed_model(1).unwrap().into_decluttered().unwrap()) / 1e6
+    );
+    let one = emb.plan(1).unwrap();
+    let eight = emb.plan(8).unwrap();
+    report("embedder batch 1", &one, &batch_input(1));
+    report("embedder batch 8", &eight, &batch_input(8));
+    let mut half = emb.typed_model(1).unwrap();
+    half.transform(&*get_transform("f32_to_f16").unwrap().unwrap())
+        .unwrap();
+    let half_plan = half.into_optimized().unwrap().into_runnable().unwrap();
+    let half_input: TVec<TValue> = tvec!(
+        batch_input(1)[0]
+            .cast_to::<f16>()
+            .unwrap()
+            .into_owned()
+            .into()
+    );
+    let r = runs();
+    println!("\n== embedder variants, same process, {r} runs each (ms per run):");
+    for round in 0..3 {
+        println!(
+            "round {round}: batch 1 {:.2}, batch 1 with a state per run {:.2}, batch 8 per crop {:.2}",
+            time_plan(&one, &batch_input(1), r),
+            time_plan_spawning(&one, &batch_input(1), r),
+            time_plan(&eight, &batch_input(8), r) / 8.0,
+        );
+    }
+    println!(
+        "once: f16 batch 1 {:.1}",
+        time_plan(&half_plan, &half_input, 2)
+    );
+}
+
+fn main() {
+    // `cargo bench` passes `--bench`; nothing else to parse.
+    ensure_models().unwrap();
+    println!(
+        "load: {}",
+        std::fs::read_to_string("/proc/loadavg").unwrap_or_default()
+    );
+    detector();
+    embedder();
+    println!(
+        "load: {}",
+        std::fs::read_to_string("/proc/loadavg").unwrap_or_default()
+    );
+}
