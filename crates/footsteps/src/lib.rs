@@ -3,5 +3,6 @@
 
 pub mod drivers;
 pub mod follower;
+pub mod node;
 pub mod report;
 pub mod run;

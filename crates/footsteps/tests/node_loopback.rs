@@ -1,0 +1,248 @@
+//! The ROS 2 node end to end, across processes, on loopback only.
+//!
+//! `footsteps node --no-cnn` runs as one child process and `footsteps node-player` as
+//! another: the player simulates the hallway run, publishes its scans, odometry and
+//! camera boxes over DDS, and drives the simulated robot with the node's `/cmd_vel`. The
+//! test itself subscribes `/cmd_vel` too. It asserts that the robot followed the leader's
+//! footsteps, that killing the player (every sensor at once) makes the node command zero
+//! within 0.5 s and keep it there, and that SIGTERM stops the node cleanly with a final
+//! zero.
+//!
+//! Isolation: when the test runs as root and `unshare` and `ip` exist, it re-runs itself
+//! inside a fresh network namespace whose only interface is `lo`, so even a bug in the
+//! loopback restriction could not put a packet on a real network. Otherwise it runs on
+//! the host's loopback directly (every participant is limited to 127.0.0.1 anyway).
+//!
+//! The camera path is the geometric recogniser on `vision_msgs/Detection2DArray` boxes:
+//! the simulator renders boxes, not images, and the CNN would not fit a loaded 2-core
+//! machine's real-time budget in a debug build.
+
+use std::io::{BufRead, BufReader};
+use std::path::{Path, PathBuf};
+use std::process::{Child, Command, Stdio};
+use std::sync::mpsc;
+use std::time::{Duration, Instant};
+
+use footsteps::node::{loopback_node, reliable_qos, subscribe};
+use footsteps_io::ros2::msgs::geometry_msgs::Twist as TwistMsg;
+
+/// Set in the re-run inside the network namespace.
+const NETNS_ENV: &str = "FOOTSTEPS_NODE_TEST_IN_NETNS";
+
+/// The domain of this test. Inside a private namespace nothing else can be on it; on the
+/// shared loopback the process id spreads concurrent runs over 50 domains.
+fn domain_id() -> u16 {
+    if std::env::var_os(NETNS_ENV).is_some() {
+        77
+    } else {
+        150 + (std::process::id() % 50) as u16
+    }
+}
+
+fn repo_root() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
+}
+
+/// Kills the children when the test ends, however it ends.
+struct Children(Vec<Child>);
+
+impl Drop for Children {
+    fn drop(&mut self) {
+        for child in &mut self.0 {
+            let _ = child.kill();
+            let _ = child.wait();
+        }
+    }
+}
+
+fn is_root() -> bool {
+    Command::new("id")
+        .arg("-u")
+        .output()
+        .is_ok_and(|o| String::from_utf8_lossy(&o.stdout).trim() == "0")
+}
+
+fn have(tool: &str) -> bool {
+    Command::new("sh")
+        .arg("-c")
+        .arg(format!("command -v {tool} >/dev/null 2>&1"))
+        .status()
+        .is_ok_and(|s| s.success())
+}
+
+/// Lines of a child's stdout, through a channel so reads can time out.
+fn lines_of(child: &mut Child) -> mpsc::Receiver<String> {
+    let stdout = child.stdout.take().expect("piped stdout");
+    let (tx, rx) = mpsc::channel();
+    std::thread::spawn(move || {
+        for line in BufReader::new(stdout).lines().map_while(Result::ok) {
+            if tx.send(line).is_err() {
+                break;
+            }
+        }
+    });
+    rx
+}
+
+fn log_file(name: &str) -> std::fs::File {
+    let dir = Path::new(env!("CARGO_TARGET_TMPDIR"));
+    std::fs::File::create(dir.join(name)).expect("log file in the target tmp dir")
+}
+
+#[test]
+fn node_follows_in_closed_loop_and_stops_when_inputs_go_stale() {
+    if std::env::var_os(NETNS_ENV).is_none() && is_root() && have("unshare") && have("ip") {
+        let me = std::env::current_exe().expect("test binary path");
+        let status = Command::new("unshare")
+            .arg("-n")
+            .arg("sh")
+            .arg("-c")
+            .arg("ip link set lo up && exec \"$0\" \"$@\"")
+            .arg(&me)
+            .args([
+                "--exact",
+                "node_follows_in_closed_loop_and_stops_when_inputs_go_stale",
+                "--nocapture",
+                "--test-threads=1",
+            ])
+            .env(NETNS_ENV, "1")
+            .status()
+            .expect("running unshare");
+        // A sandbox may refuse new namespaces even to root (exit 1 before the test
+        // starts); the test then runs on the host loopback instead.
+        if status.code() != Some(1) || namespace_works() {
+            assert!(status.success(), "the test in its network namespace failed");
+            return;
+        }
+        eprintln!("unshare -n is refused here; running on the host loopback");
+    }
+    closed_loop();
+}
+
+/// Whether `unshare -n` works at all (tells a refused namespace from a failed test).
+fn namespace_works() -> bool {
+    Command::new("unshare")
+        .args(["-n", "true"])
+        .status()
+        .is_ok_and(|s| s.success())
+}
+
+fn closed_loop() {
+    let exe = env!("CARGO_BIN_EXE_footsteps");
+    let root = repo_root();
+    let domain = domain_id().to_string();
+    let mut children = Children(Vec::new());
+
+    // The test's own /cmd_vel subscriber, on the same loopback-only participant code.
+    let mut probe = loopback_node(domain_id(), "node_test_probe").expect("test participant");
+    let cmd = subscribe::<TwistMsg>(&mut probe, "/cmd_vel", reliable_qos()).expect("subscribe");
+
+    let node = Command::new(exe)
+        .args(["node", "--no-cnn", "--domain-id", &domain])
+        // Stale after 0.3 s: zero reaches the robot within 0.5 s of the sensors'
+        // death with room for a loaded machine's scheduling delays.
+        .args(["--stale-after-s", "0.3"])
+        .stdin(Stdio::null())
+        .stdout(Stdio::piped())
+        .stderr(log_file("node_loopback_node.log"))
+        .spawn()
+        .expect("starting footsteps node");
+    children.0.push(node);
+    let node_lines = lines_of(&mut children.0[0]);
+
+    let player = Command::new(exe)
+        .arg("node-player")
+        .arg(root.join("scenarios/hallway.toml"))
+        .args(["--domain-id", &domain, "--seed", "1"])
+        // The leader stands for 5 s, then walks: 16 s gives about 10 m of following;
+        // lingering keeps the robot moving while the test kills the player.
+        .args(["--duration", "16", "--linger", "30"])
+        .stdin(Stdio::null())
+        .stdout(Stdio::piped())
+        .stderr(log_file("node_loopback_player.log"))
+        .spawn()
+        .expect("starting footsteps node-player");
+    children.0.push(player);
+    let player_lines = lines_of(&mut children.0[1]);
+
+    // Discovery (≤ 30 s, the player's own limit) plus 16 s paced to the wall clock.
+    let line = player_lines
+        .recv_timeout(Duration::from_secs(50))
+        .expect("the player's report (see target/tmp/node_loopback_*.log)");
+    let report: serde_json::Value = serde_json::from_str(&line).expect("JSON report");
+    eprintln!("player report: {report}");
+    let f = |key: &str| report[key].as_f64().unwrap_or(f64::NAN);
+    let err = |key: &str| report["following_error"][key].as_f64().unwrap_or(f64::NAN);
+
+    // The robot followed: the leader walked about 11 m in 11 s and the robot, which
+    // keeps its following distance behind, drives most of it (about 10 m here). The
+    // worst-case bound is the paper's ±0.25 m tolerance on the footsteps; over DDS the
+    // loop measured 0.01 m RMS and 0.03 m worst case on this run, so the bounds leave
+    // room for a loaded machine's delays while a robot that cut the corners, trailed
+    // a pedestrian or stood still would break them.
+    assert!(f("leader_walked_m") > 8.0, "{report}");
+    assert!(
+        f("travelled_m") > 7.0,
+        "the robot did not follow far enough: {report}"
+    );
+    assert!(err("samples") > 300.0, "{report}");
+    assert!(err("rms_m") < 0.1, "{report}");
+    assert!(err("max_m") < 0.25, "{report}");
+    assert_eq!(report["collisions"], 0, "{report}");
+    assert_eq!(report["moved_along_path"], true, "{report}");
+    assert!(f("nonzero_commands") > 100.0, "{report}");
+
+    // While the player lingers the robot is still driving: the probe sees motion.
+    let mut moving = false;
+    let until = Instant::now() + Duration::from_secs(3);
+    while Instant::now() < until && !moving {
+        while let Ok(Some((t, _))) = cmd.take() {
+            moving |= t.linear.x.abs() > 0.05;
+        }
+        std::thread::sleep(Duration::from_millis(2));
+    }
+    assert!(moving, "the node was not commanding motion before the kill");
+
+    // Every sensor dies at once.
+    children.0[1].kill().expect("killing the player");
+    let killed = Instant::now();
+    let mut seen: Vec<(Duration, f64, f64)> = Vec::new();
+    while killed.elapsed() < Duration::from_millis(1500) {
+        while let Ok(Some((t, _))) = cmd.take() {
+            seen.push((killed.elapsed(), t.linear.x, t.angular.z));
+        }
+        std::thread::sleep(Duration::from_millis(1));
+    }
+    let is_zero = |&(_, v, w): &(Duration, f64, f64)| v == 0.0 && w == 0.0;
+    let first_zero_after_motion = seen.iter().rposition(|s| !is_zero(s)).map_or(0, |i| i + 1);
+    let zeros = &seen[first_zero_after_motion..];
+    assert!(
+        !zeros.is_empty(),
+        "no zero command after the kill: {seen:?}"
+    );
+    eprintln!("first zero {:?} after the kill", zeros[0].0);
+    assert!(
+        zeros[0].0 < Duration::from_millis(500),
+        "zero came {:?} after the kill: {seen:?}",
+        zeros[0].0
+    );
+    // It stays zero: repeated every 0.1 s while the inputs are silent.
+    assert!(zeros.len() >= 5, "zero is not repeated: {seen:?}");
+
+    // SIGTERM: the node publishes zero, prints its counters and exits 0.
+    let pid = children.0[0].id().to_string();
+    let signalled = Command::new("kill").args(["-TERM", &pid]).status();
+    assert!(signalled.is_ok_and(|s| s.success()), "kill -TERM failed");
+    let stats_line = node_lines
+        .recv_timeout(Duration::from_secs(10))
+        .expect("the node's counters after SIGTERM");
+    let stats: serde_json::Value = serde_json::from_str(&stats_line).expect("JSON counters");
+    eprintln!("node counters: {stats}");
+    let status = children.0[0].wait().expect("node exit");
+    assert!(status.success(), "node exited with {status}");
+    assert_eq!(stats["shutdown_zeros"], 3, "{stats}");
+    assert!(stats["stale_episodes"].as_u64() >= Some(1), "{stats}");
+    assert!(stats["scans"].as_u64() > Some(250), "{stats}");
+    assert!(stats["detection_arrays"].as_u64() > Some(150), "{stats}");
+    assert!(stats["commands"].as_u64() > Some(500), "{stats}");
+}
