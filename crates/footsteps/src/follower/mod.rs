@@ -97,6 +97,10 @@ pub struct Follower {
     state: FollowerState,
     fusion_state: FusionState,
     people_frames: usize,
+    /// The path-clock stamp of the last position the path recorded.
+    path_clock: Option<Timestamp>,
+    /// The last position the path recorded.
+    path_last: Option<Point2>,
 }
 
 impl std::fmt::Debug for Follower {
@@ -152,6 +156,8 @@ impl Follower {
             state: FollowerState::Bootstrap,
             fusion_state: FusionState::Bootstrap,
             people_frames: 0,
+            path_clock: None,
+            path_last: None,
         })
     }
 
@@ -173,6 +179,11 @@ impl Follower {
     /// The pipeline state.
     pub fn state(&self) -> FollowerState {
         self.state
+    }
+
+    /// The safety supervisor (motion state, alarm, the last step's report).
+    pub fn supervisor(&self) -> &Supervisor {
+        &self.supervisor
     }
 
     /// The leader tracker (fusion state, statistics, robot pose).
@@ -278,10 +289,45 @@ impl Follower {
             && state.is_tracking()
             && !estimate.fault
         {
-            self.reconstructor.offer(scan.stamp, estimate.position)?;
+            self.offer_to_path(scan.stamp, estimate)?;
         }
         self.last_update = Some(update);
         Ok(estimate)
+    }
+
+    /// Offers a leader position to the path, stamped on the path clock: it advances by
+    /// the distance from the last recorded position over
+    /// [`FollowerParams::path_clock_speed_m_s`] (at most
+    /// [`FollowerParams::path_max_time_step_s`]), so the LOESS smooths along arc length
+    /// and a stop leaves no hole in its time axis. A standing leader's jitter is not
+    /// offered at all ([`FollowerParams::path_standing_radius_m`]).
+    fn offer_to_path(
+        &mut self,
+        stamp: Timestamp,
+        estimate: &LeaderEstimate,
+    ) -> Result<(), FollowerError> {
+        let p = &self.params;
+        let position = estimate.position;
+        let path_stamp = match (self.path_clock, self.path_last) {
+            (Some(clock), Some(last)) => {
+                let step_m = last.distance(position);
+                if estimate.speed() < p.path_standing_speed_m_s && step_m < p.path_standing_radius_m
+                {
+                    return Ok(());
+                }
+                let speed = p.path_clock_speed_m_s.max(1e-3);
+                let max_step = p.path_max_time_step_s.max(1e-3);
+                // Never a zero step: the recorder needs strictly increasing stamps.
+                clock.add_secs((step_m / speed).clamp(1e-3, max_step))
+            }
+            _ => stamp,
+        };
+        let update = self.reconstructor.offer(path_stamp, position)?;
+        if update.recorded {
+            self.path_clock = Some(path_stamp);
+            self.path_last = Some(position);
+        }
+        Ok(())
     }
 
     fn on_people(&mut self, people: &PersonObservations) -> Result<(), FollowerError> {
@@ -415,3 +461,7 @@ impl Follower {
         }
     }
 }
+
+#[cfg(test)]
+#[allow(clippy::unwrap_used)]
+mod tests;

@@ -67,6 +67,29 @@ pub struct FollowerParams {
     /// Largest gap (m) between the camera's leader point and the filter's prediction for
     /// the geometric recogniser to accept a box. Default 0.7 m.
     pub geometric_gate_m: f64,
+    /// Speed (m/s) of the path clock. Default 1.0 m/s, a walking pace. The path's LOESS
+    /// smooths x(t), y(t) over neighbouring samples in its time axis; the follower stamps
+    /// each position it gives the path with a clock that advances by the distance from
+    /// the previous recorded position divided by this speed, i.e. by arc length, instead
+    /// of by real time. With real time a leader who slows down and stops leaves samples
+    /// ever further apart in t and a 30 s hole at the stop, and a local linear fit then
+    /// carries the walking trend past the standing point: the smoothed polyline runs
+    /// ahead of the leader and comes back, and the waypoints fold the spline into a loop.
+    /// By arc length the samples stay evenly spaced whatever the pace.
+    pub path_clock_speed_m_s: f64,
+    /// Largest step (s) of the path clock between two recorded positions, default 0.5 s:
+    /// a track re-acquired a few metres away is not one long straight run.
+    pub path_max_time_step_s: f64,
+    /// Below this filtered leader speed (m/s) the leader counts as standing. Default 0.2.
+    /// A standing leader's estimate still jitters by a few centimetres (the legs shift,
+    /// the body sways); each jitter step past the recorder's 5 cm gate would add a
+    /// sample, the smoothed polyline would zig-zag on the spot and the resampler would
+    /// lay waypoints back and forth there, which folds the spline into a loop.
+    pub path_standing_speed_m_s: f64,
+    /// While standing, positions within this distance (m) of the last position given to
+    /// the path are not offered to it. Default 0.25 m: above a standing person's estimate
+    /// jitter, below a stride, so the first step away is recorded again.
+    pub path_standing_radius_m: f64,
 }
 
 impl Default for FollowerParams {
@@ -91,6 +114,10 @@ impl Default for FollowerParams {
             depth_to_body_centre_m: 0.2,
             prior_radius_px: 80.0,
             geometric_gate_m: 0.7,
+            path_clock_speed_m_s: 1.0,
+            path_max_time_step_s: 0.5,
+            path_standing_speed_m_s: 0.2,
+            path_standing_radius_m: 0.25,
         }
     }
 }
