@@ -1,6 +1,8 @@
 //! `footsteps replay` end to end on the committed 5.5 s excerpt of the real
 //! `general_tracking_moving_1` bag (`testdata/io/tracking_moving_1_excerpt.bag`): 41
-//! scans, the annotated person 1 on 10 of them, walking towards the robot.
+//! scans, the annotated person 1 on 10 of them, walking towards the robot; and bad input
+//! (truncated or corrupt ROS 1 bags and MCAP files, unknown topics, wrong types, an image
+//! that disagrees with its CameraInfo): clear errors, never a panic.
 #![allow(clippy::unwrap_used)]
 
 use std::path::PathBuf;
@@ -38,7 +40,9 @@ fn a_track_started_on_the_leader_follows_it_through_the_excerpt() {
         "--leader-id",
         "1",
         "--start-on-truth",
+        "--lidar-only",
     ]);
+    assert_eq!(report["mode"], "lidar_only");
     assert_eq!(report["scans"], 41);
     assert_eq!(report["scored_scans"], 10);
     assert_eq!(report["leader_id"], 1);
@@ -61,13 +65,75 @@ fn the_front_rule_elects_someone_else_on_the_excerpt() {
     // The leader enters 5.5 m away, so the "person in front within 2 m" at the start is
     // not them: the replay must report that honestly as a large error, not as tracked.
     let bag = fixture();
-    let report = replay_json(&[bag.to_str().unwrap(), "--json"]);
+    for mode in [None, Some("--lidar-only")] {
+        let mut args = vec![bag.to_str().unwrap(), "--json"];
+        args.extend(mode);
+        let report = replay_json(&args);
+        assert_eq!(report["scans"], 41);
+        assert_eq!(report["leader_id"], 1);
+        let tracked = report["tracked_fraction"].as_f64().unwrap();
+        assert!(tracked < 0.2, "{mode:?}: tracked fraction {tracked}");
+        if report["rmse_m"].is_number() {
+            let rmse = report["rmse_m"].as_f64().unwrap();
+            assert!(rmse > 1.0, "{mode:?}: rmse {rmse}");
+        }
+    }
+}
+
+#[test]
+fn the_follower_bootstraps_on_the_annotated_leader_in_the_excerpt() {
+    // The Follower mode: the virtual camera points at the annotated leader until the
+    // Follower's own bootstrap (5 box-cluster agreements over 0.5 s) confirms it. The
+    // leader's last annotation (scan 16) is at (1.29, 0.29) m in the LIDAR frame,
+    // walking towards the robot; the bootstrap completes just after it.
+    let bag = fixture();
+    let csv = std::env::temp_dir().join(format!("replay_cli_follower_{}.csv", std::process::id()));
+    let report = replay_json(&[
+        bag.to_str().unwrap(),
+        "--json",
+        "--leader-id",
+        "1",
+        "--start-on-truth",
+        "--estimates",
+        csv.to_str().unwrap(),
+    ]);
+    assert_eq!(report["mode"], "follower");
+    assert_eq!(report["format"], "ros1");
+    assert_eq!(report["camera"], "virtual");
     assert_eq!(report["scans"], 41);
-    assert_eq!(report["leader_id"], 1);
-    let tracked = report["tracked_fraction"].as_f64().unwrap();
-    let rmse = report["rmse_m"].as_f64().unwrap();
-    assert!(tracked < 0.2, "tracked fraction {tracked}");
-    assert!(rmse > 1.0, "rmse {rmse}");
+    assert_eq!(report["identity_switches"], 0);
+    let events: Vec<&str> = report["events"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|e| e["event"].as_str().unwrap())
+        .collect();
+    assert_eq!(events[0], "fusion bootstrap -> fused", "{events:?}");
+    let states = report["state_seconds"].as_object().unwrap();
+    assert!(states["bootstrap"].as_f64().unwrap() > 1.0, "{states:?}");
+    let text = std::fs::read_to_string(&csv).unwrap();
+    std::fs::remove_file(&csv).unwrap();
+    let first_tracked = text
+        .lines()
+        .skip(1)
+        .find(|l| l.ends_with(",1"))
+        .unwrap()
+        .split(',')
+        .map(|f| f.parse::<f64>().unwrap())
+        .collect::<Vec<_>>();
+    // Measured: (0.78, 0.73) at 2.40 s, 0.67 m on from the last annotation the leader
+    // walked away from at about 1.5 m/s; person 2 is then at (2.20, -0.30) m.
+    let distance =
+        |x: f64, y: f64| ((first_tracked[1] - x).powi(2) + (first_tracked[2] - y).powi(2)).sqrt();
+    let gap = distance(1.29, 0.29);
+    assert!(
+        gap < 0.8,
+        "first estimate {first_tracked:?}, {gap} m from the last annotation"
+    );
+    assert!(
+        distance(2.20, -0.30) > 1.2,
+        "first estimate {first_tracked:?} is on person 2"
+    );
 }
 
 #[test]
@@ -80,6 +146,7 @@ fn estimates_are_written_one_row_per_scan() {
         "--leader-id",
         "1",
         "--start-on-truth",
+        "--lidar-only",
         "--estimates",
         csv.to_str().unwrap(),
     ]);
@@ -118,4 +185,175 @@ fn bad_inputs_name_the_file_or_topic() {
     assert!(!out.status.success());
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(err.contains("replay_cli_junk_"), "{err}");
+}
+
+fn temp(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("replay_cli_{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    dir.join(name)
+}
+
+/// Runs a replay that must fail cleanly (exit status 1, not a panic's 101) and returns
+/// its stderr.
+fn replay_error(args: &[&str]) -> String {
+    let out = replay(args);
+    let err = String::from_utf8_lossy(&out.stderr).into_owned();
+    assert_eq!(out.status.code(), Some(1), "{args:?}: {err}");
+    assert!(!err.contains("panicked"), "{err}");
+    err
+}
+
+#[test]
+fn truncated_and_corrupt_ros1_bags_are_clear_errors() {
+    let bytes = std::fs::read(fixture()).unwrap();
+    for keep in [20, bytes.len() / 3, bytes.len() - 100] {
+        let path = temp(&format!("truncated_{keep}.bag"));
+        std::fs::write(&path, &bytes[..keep]).unwrap();
+        let err = replay_error(&[path.to_str().unwrap(), "--json"]);
+        assert!(err.contains(&format!("truncated_{keep}.bag")), "{err}");
+    }
+    // Bytes flipped in the middle of the chunks: an error or a replay, never a panic.
+    for at in [bytes.len() / 4, bytes.len() / 2] {
+        let mut corrupt = bytes.clone();
+        for b in &mut corrupt[at..at + 64] {
+            *b ^= 0xa5;
+        }
+        let path = temp(&format!("corrupt_{at}.bag"));
+        std::fs::write(&path, &corrupt).unwrap();
+        let out = replay(&[path.to_str().unwrap(), "--json"]);
+        let code = out.status.code();
+        assert!(
+            matches!(code, Some(0 | 1)),
+            "{code:?}: {}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+    }
+}
+
+#[test]
+fn unknown_topics_list_what_the_bag_has_and_wrong_types_name_both() {
+    let bag = fixture();
+    let err = replay_error(&[bag.to_str().unwrap(), "--scan-topic", "/no_such_scan"]);
+    assert!(
+        err.contains("/no_such_scan") && err.contains("it has:"),
+        "{err}"
+    );
+    assert!(
+        err.contains("/scan") && err.contains("/ground_truth_people_tracks"),
+        "{err}"
+    );
+    let err = replay_error(&[bag.to_str().unwrap(), "--ground-truth", "/nobody"]);
+    assert!(err.contains("/nobody") && err.contains("it has:"), "{err}");
+    // The odometry topic as the scan: the wrong type, named.
+    let err = replay_error(&[bag.to_str().unwrap(), "--scan-topic", "/odom"]);
+    assert!(
+        err.contains("/odom") && err.contains("nav_msgs/Odometry"),
+        "{err}"
+    );
+}
+
+/// A small MCAP with scans, odometry and one camera frame whose images are 8x6 pixels
+/// while its CameraInfo says `info_width` x 6.
+fn write_mcap(path: &PathBuf, info_width: u32) {
+    use footsteps_core::{CameraIntrinsics, DepthImage, RgbImage, Timestamp};
+    use footsteps_io::mcap_log::McapWriter;
+    use footsteps_io::ros2::msgs::nav_msgs::Odometry;
+    use footsteps_io::ros2::msgs::sensor_msgs::{CameraInfo, Image, LaserScan};
+    let mut w = McapWriter::create(path).unwrap();
+    for i in 0..10i64 {
+        let t = Timestamp::from_nanos(1_000_000_000 + i * 50_000_000);
+        let scan = footsteps_core::LaserScan {
+            stamp: t,
+            angle_min: -1.0,
+            angle_increment: 0.01,
+            range_min: 0.1,
+            range_max: 10.0,
+            ranges: vec![3.0; 200],
+        };
+        w.write("/scan", t, &LaserScan::from_core(&scan, "laser"))
+            .unwrap();
+        let odom = footsteps_core::Odometry::new(
+            t,
+            footsteps_core::Pose2::IDENTITY,
+            footsteps_core::Twist::ZERO,
+        );
+        w.write("/odom", t, &Odometry::from_core(&odom, "odom", "base_link"))
+            .unwrap();
+        if i == 5 {
+            let k = CameraIntrinsics::from_hfov(info_width, 6, 1.2);
+            let cam = "camera_optical";
+            w.write(
+                "/camera/color/camera_info",
+                t,
+                &CameraInfo::from_intrinsics(t, cam, &k),
+            )
+            .unwrap();
+            w.write(
+                "/camera/color/image_raw",
+                t,
+                &Image::from_rgb(t, cam, &RgbImage::new(8, 6)),
+            )
+            .unwrap();
+            let depth = DepthImage {
+                width_px: 8,
+                height_px: 6,
+                depth_m: vec![1.0; 48],
+            };
+            w.write(
+                "/camera/aligned_depth_to_color/image_raw",
+                t,
+                &Image::from_depth(t, cam, &depth),
+            )
+            .unwrap();
+        }
+    }
+    w.finish().unwrap();
+}
+
+#[test]
+fn mcap_bags_replay_and_bad_ones_are_clear_errors() {
+    let good = temp("good.mcap");
+    write_mcap(&good, 8);
+    // No ground truth: replayed, not scored.
+    let report = replay_json(&[good.to_str().unwrap(), "--json", "--no-cnn"]);
+    assert_eq!(report["format"], "mcap");
+    assert_eq!(report["scans"], 10);
+    assert_eq!(report["scored_scans"], 0);
+
+    // The image is 8 px wide, its CameraInfo says 16.
+    let mismatch = temp("mismatch.mcap");
+    write_mcap(&mismatch, 16);
+    let err = replay_error(&[mismatch.to_str().unwrap(), "--json", "--no-cnn"]);
+    assert!(
+        err.contains("mismatch.mcap") && err.contains("/camera/"),
+        "{err}"
+    );
+
+    let bytes = std::fs::read(&good).unwrap();
+    for keep in [4, 9, bytes.len() / 2, bytes.len() - 9] {
+        let path = temp(&format!("truncated_{keep}.mcap"));
+        std::fs::write(&path, &bytes[..keep]).unwrap();
+        let err = replay_error(&[path.to_str().unwrap(), "--json"]);
+        assert!(err.contains(&format!("truncated_{keep}.mcap")), "{err}");
+    }
+    let mut corrupt = bytes.clone();
+    let mid = bytes.len() / 2;
+    for b in &mut corrupt[mid..mid + 32] {
+        *b ^= 0x5a;
+    }
+    let path = temp("corrupt.mcap");
+    std::fs::write(&path, &corrupt).unwrap();
+    let code = replay(&[path.to_str().unwrap(), "--json"]).status.code();
+    assert!(matches!(code, Some(0 | 1)), "{code:?}");
+
+    let err = replay_error(&[good.to_str().unwrap(), "--scan-topic", "/lidar"]);
+    assert!(
+        err.contains("/lidar") && err.contains("/scan [sensor_msgs/msg/LaserScan]"),
+        "{err}"
+    );
+    let err = replay_error(&[good.to_str().unwrap(), "--odom-topic", "/scan"]);
+    assert!(
+        err.contains("/scan") && err.contains("nav_msgs/msg/Odometry"),
+        "{err}"
+    );
 }

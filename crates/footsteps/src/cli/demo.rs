@@ -1,8 +1,14 @@
 //! `footsteps demo`: the paper's hallway experiment with the whole pipeline in the loop.
+//! `--record FILE.mcap` also writes the run (sensors, the pipeline's outputs, the ground
+//! truth) as a ROS 2 MCAP recording.
 
 use anyhow::Context;
-use footsteps::run::{PipelineRun, RunOptions, Traces, build_identifier, run_pipeline};
+use footsteps::record::{RunRecorder, sim_frames};
+use footsteps::run::{
+    PipelineRun, RunOptions, Traces, build_identifier, run_pipeline, run_pipeline_observed,
+};
 use footsteps_core::Point2;
+use footsteps_io::mcap_log::RecorderConfig;
 use footsteps_io::plot::{Figure, Series, SeriesStyle};
 use footsteps_sim::{ObstacleShape, Scenario, SimMap};
 use footsteps_vision::identify::LeaderIdentifier;
@@ -30,6 +36,9 @@ pub struct DemoArgs {
     /// Print the report as one JSON object on stdout.
     #[arg(long)]
     pub json: bool,
+    /// Also record the run as MCAP (ROS 2 schemas, opens in Foxglove).
+    #[arg(long, value_name = "FILE.mcap")]
+    pub record: Option<PathBuf>,
 }
 
 /// The pipeline parameters of a `--config` file, or the defaults.
@@ -99,14 +108,40 @@ pub fn run(args: DemoArgs) -> anyhow::Result<()> {
         params,
         ..RunOptions::default()
     };
+    let mut recorder = match &args.record {
+        Some(path) => {
+            // The recording's frames carry the simulated robot's sensor mountings.
+            let sim = footsteps_sim::Simulator::new(&scenario, options.seed)?;
+            let config = RecorderConfig {
+                frames: sim_frames(sim.mounts()),
+                ..RecorderConfig::default()
+            };
+            Some(
+                RunRecorder::create(path, config)
+                    .with_context(|| format!("creating the recording {}", path.display()))?,
+            )
+        }
+        None => None,
+    };
     let bar = progress_bar(!args.json);
-    let run = run_pipeline(&scenario, &options, identifier, |f| {
+    let progress = |f: f64| {
         if let Some(bar) = &bar {
             bar.set_position((f * 1000.0) as u64);
         }
-    })?;
+    };
+    let run = match &mut recorder {
+        Some(r) => run_pipeline_observed(&scenario, &options, identifier, progress, r)?,
+        None => run_pipeline(&scenario, &options, identifier, progress)?,
+    };
     if let Some(bar) = bar {
         bar.finish_and_clear();
+    }
+    if let (Some(r), Some(path)) = (recorder, &args.record) {
+        r.finish()
+            .with_context(|| format!("writing the recording {}", path.display()))?;
+        if !args.json {
+            println!("recording     {}", path.display());
+        }
     }
     let figures = write_figures(&args.out, &scenario, Some(&scenario.map), &run)?;
     if args.json {
@@ -205,6 +240,27 @@ pub fn write_figures(
     Ok(written)
 }
 
+/// Vertices of circles drawn as polygons in figures.
+const CIRCLE_VERTICES: usize = 24;
+
+/// The scenario's obstacles as polygons for figures (circles as 24-gons); shared by the
+/// `demo` and `sim` figures.
+pub fn obstacle_polygons(scenario: &Scenario) -> Vec<Vec<Point2>> {
+    scenario
+        .obstacles
+        .iter()
+        .map(|o| match &o.shape {
+            ObstacleShape::Polygon(points) => points.clone(),
+            ObstacleShape::Circle(c) => (0..CIRCLE_VERTICES)
+                .map(|k| {
+                    let angle = k as f64 * std::f64::consts::TAU / CIRCLE_VERTICES as f64;
+                    c.centre + Point2::from_angle(angle) * c.radius_m
+                })
+                .collect(),
+        })
+        .collect()
+}
+
 fn top_view(scenario: &Scenario, map: Option<&SimMap>, traces: &Traces, seed: u64) -> Figure {
     let mut fig = Figure {
         title: format!(
@@ -216,20 +272,7 @@ fn top_view(scenario: &Scenario, map: Option<&SimMap>, traces: &Traces, seed: u6
             .unwrap_or_default(),
         ..Default::default()
     };
-    for o in &scenario.obstacles {
-        match &o.shape {
-            ObstacleShape::Polygon(points) => fig.polygons.push(points.clone()),
-            ObstacleShape::Circle(c) => fig.polygons.push(
-                (0..24)
-                    .map(|k| {
-                        c.centre
-                            + Point2::from_angle(k as f64 * std::f64::consts::TAU / 24.0)
-                                * c.radius_m
-                    })
-                    .collect(),
-            ),
-        }
-    }
+    fig.polygons.extend(obstacle_polygons(scenario));
     for (name, points) in &traces.pedestrians {
         fig.series.push(Series {
             label: name.clone(),

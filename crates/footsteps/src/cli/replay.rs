@@ -1,22 +1,36 @@
-//! `footsteps replay BAG [--json] [--estimates FILE.csv] [--ground-truth TOPIC]
-//! [--leader-id N] [--scan-topic /scan] [--odom-topic /odom]`: replays a recorded ROS 1
-//! bag through the LIDAR-only leader tracker and scores it against annotated people.
+//! `footsteps replay BAG`: replays a recorded ROS 1 bag or ROS 2 MCAP (told apart by
+//! their magic bytes) through the pipeline, in the bag's time order, and scores the
+//! leader estimate against annotated people.
 //!
-//! The bag has no camera, so the fusion FSM cannot bootstrap from a box–cluster
-//! agreement. Instead the leader is elected from the LIDAR alone with the paper's rule
-//! "the person in front at the start is the leader": the person candidate nearest the
-//! robot inside [`FRONT_RANGE_M`] and ±[`FRONT_HALF_ANGLE_RAD`] of its heading is handed
-//! to [`LeaderTracker::start_at`]. After a loss (the FSM drops to `Lost`) the same rule
-//! re-acquires, and every loss is counted (over the whole bag, including losses of
-//! tracks the rule re-acquired on other people or objects). `--start-on-truth` elects
-//! the leader at its first annotation instead, to score the tracking apart from the
-//! election.
+//! Two modes:
+//! - **Follower** (default): scans, odometry and, when the MCAP has colour + depth +
+//!   CameraInfo and the CNN is available, camera frames go into the whole [`Follower`];
+//!   the report has its states and events. Without a camera (the real laser data set),
+//!   the replay stands in for the camera at the bootstrap: while the Follower is not
+//!   tracking, each scan's *person in front* (the person candidate nearest the robot
+//!   inside [`FRONT_RANGE_M`] and ±[`FRONT_HALF_ANGLE_RAD`]) is handed to it as one
+//!   synthetic person box of a virtual camera, and the Follower's own fusion bootstrap
+//!   (several box–cluster agreements over half a second) confirms it. When the Follower
+//!   loses the leader (fusion state `lost`), the loss is reported and the bootstrap
+//!   starts over: a fresh Follower, at the pose the old one had reached, waits for the
+//!   person in front again. It never jumps to whoever is nearest the lost track.
+//! - **LIDAR-only** (`--lidar-only`): the estimation stage's `LeaderTracker` alone; the
+//!   person in front is elected directly with `LeaderTracker::start_at`, and re-elected
+//!   the same way after each loss.
+//!
+//! `--start-on-truth` elects the leader at its first annotation instead of by the
+//! front rule (scores the tracking apart from the election); later losses still
+//! re-acquire by the front rule.
 //!
 //! Scoring happens in the LIDAR frame of each scan. The ground-truth people
 //! (`leg_tracker/Person` in the `general_tracking_moving_1` data set) carry no header:
 //! their positions are in the scan's frame and each belongs to the last scan recorded
 //! before it (the convention of `testdata/estimation/real_bag/make_fixture.py`). Tracks
-//! that do name a frame are moved into the scan's frame through `/tf`.
+//! that do name a frame are moved into the scan's frame through `/tf`. In an MCAP (e.g.
+//! one written by `footsteps sim --record`), the ground truth is the leader's
+//! `PoseStamped` in the fixed frame, carried into the scan's LIDAR frame by the robot's
+//! true pose (`--ground-truth-robot`) and the LIDAR mount from `/tf_static`; the first
+//! truth after a scan belongs to it.
 //!
 //! A `.zip` bag is unpacked with the system `unzip` into a temporary folder first.
 
@@ -25,9 +39,16 @@ use std::io::Write;
 use std::path::{Path, PathBuf};
 
 use anyhow::{Context, bail};
-use footsteps_core::{Point2, Pose2, Timestamp};
-use footsteps_estimation::leader::{LeaderTracker, LeaderTrackerParams};
-use footsteps_io::ros1::{Bag, BagMessage, Ros1Topics, TfBuffer, TfParams, msgs};
+use footsteps::follower::{Follower, FollowerParams, Recognition, lidar_to_pixel};
+use footsteps::record::RunRecorder;
+use footsteps::record::source::{BagFormat, BagSource, ReplayInput, SourceTopics};
+use footsteps_core::{
+    BoxPx, CameraIntrinsics, Message, Odometry, PersonObservation, PersonObservations, Point2,
+    Point3, Pose2, Timestamp,
+};
+use footsteps_estimation::fusion::FusionState;
+use footsteps_estimation::leader::{LeaderTracker, LeaderTrackerParams, LeaderUpdate};
+use footsteps_io::mcap_log::{RecorderConfig, RecorderFrames};
 use serde::Serialize;
 
 /// A person candidate farther than this from the robot is not "in front" (m).
@@ -36,11 +57,23 @@ pub const FRONT_RANGE_M: f64 = 2.0;
 pub const FRONT_HALF_ANGLE_RAD: f64 = std::f64::consts::PI / 6.0;
 /// An estimate within this distance of the leader's annotation counts as tracked (m).
 pub const TRACKED_RADIUS_M: f64 = 0.5;
+/// With `--start-on-truth`, the candidate nearest the latest annotation of the leader
+/// is followed from scan to scan until the track starts if it is within this distance
+/// (m): a walking person moves about 0.15 m between scans.
+pub const START_MATCH_M: f64 = 0.3;
+/// Ground-truth people topic of ROS 1 bags (the laser data set's name).
+pub const ROS1_GROUND_TRUTH: &str = "/ground_truth_people_tracks";
+/// Ground-truth leader topic of MCAP recordings (`footsteps sim --record`).
+pub const MCAP_GROUND_TRUTH: &str = "/ground_truth/leader_pose";
+/// Ground-truth robot topic of MCAP recordings.
+pub const MCAP_GROUND_TRUTH_ROBOT: &str = "/ground_truth/robot_pose";
+/// The track id given to an MCAP's single ground-truth leader.
+pub const MCAP_LEADER_ID: u64 = 1;
 
 /// Arguments of `footsteps replay`.
 #[derive(Debug, clap::Args)]
 pub struct ReplayArgs {
-    /// The ROS 1 bag (`.bag`, or a `.zip` holding one).
+    /// The bag: ROS 1 (`.bag`, or a `.zip` holding one) or ROS 2 MCAP.
     pub bag: PathBuf,
     /// Print one JSON object instead of a text summary.
     #[arg(long)]
@@ -48,33 +81,76 @@ pub struct ReplayArgs {
     /// Write the per-scan estimates as CSV `t,x,y,tracked` (scan LIDAR frame, t in s).
     #[arg(long)]
     pub estimates: Option<PathBuf>,
-    /// The people-tracks topic with the ground truth.
-    #[arg(long, default_value = "/ground_truth_people_tracks")]
-    pub ground_truth: String,
+    /// The ground-truth topic: people tracks (ROS 1, default
+    /// `/ground_truth_people_tracks`) or the leader's PoseStamped (MCAP, default
+    /// `/ground_truth/leader_pose`). Without it in the bag nothing is scored.
+    #[arg(long)]
+    pub ground_truth: Option<String>,
+    /// MCAP: the robot's true PoseStamped (default `/ground_truth/robot_pose`).
+    #[arg(long)]
+    pub ground_truth_robot: Option<String>,
     /// The leader's track id (default: the annotated person nearest the front first).
     #[arg(long)]
     pub leader_id: Option<u64>,
     /// The `sensor_msgs/LaserScan` topic.
     #[arg(long, default_value = "/scan")]
     pub scan_topic: String,
-    /// The `nav_msgs/Odometry` topic.
-    #[arg(long, default_value = "/odom")]
-    pub odom_topic: String,
+    /// The `nav_msgs/Odometry` topic (default `/odom` when the bag has it; without
+    /// odometry the robot is taken to stand still).
+    #[arg(long)]
+    pub odom_topic: Option<String>,
+    /// MCAP: colour images (default `/camera/color/image_raw` when present).
+    #[arg(long)]
+    pub image_topic: Option<String>,
+    /// MCAP: aligned depth images (default `/camera/aligned_depth_to_color/image_raw`).
+    #[arg(long)]
+    pub depth_topic: Option<String>,
+    /// MCAP: CameraInfo (default `/camera/color/camera_info` when present).
+    #[arg(long)]
+    pub camera_info_topic: Option<String>,
+    /// Replay through the LIDAR-only leader tracker instead of the whole Follower.
+    #[arg(long)]
+    pub lidar_only: bool,
     /// Elect the leader at its first annotation instead of by the "person in front"
-    /// rule (scores the tracking alone); needs `--leader-id`. Later losses still
-    /// re-acquire by the front rule.
-    #[arg(long, requires = "leader_id")]
+    /// rule (scores the tracking alone); needs `--leader-id` on ROS 1 bags. Later
+    /// losses still re-acquire by the front rule.
+    #[arg(long)]
     pub start_on_truth: bool,
     /// Centre the fusion gate on the world filter's prediction (the tracker's default).
     /// Off by default here: on `general_tracking_moving_1` it drags the gate off the
     /// leader (RMSE 2.1 m instead of 0.19 m on the annotated excerpt).
     #[arg(long)]
     pub filter_prior: bool,
+    /// Do not run the CNN on the bag's camera frames (the virtual camera stands in).
+    #[arg(long)]
+    pub no_cnn: bool,
+    /// Robot config file (TOML) for the Follower (default: built-in defaults).
+    #[arg(long)]
+    pub config: Option<PathBuf>,
+    /// Record the replay (inputs and the pipeline's outputs) as MCAP.
+    #[arg(long, value_name = "FILE.mcap")]
+    pub record: Option<PathBuf>,
+}
+
+/// One event of the replay, for the report.
+#[derive(Debug, Clone, Serialize)]
+struct ReportEvent {
+    /// Seconds after the first scan.
+    t_s: f64,
+    /// What happened.
+    event: String,
 }
 
 /// The scores of one replay.
 #[derive(Debug, Serialize)]
 struct ReplayReport {
+    /// `follower` or `lidar_only`.
+    mode: &'static str,
+    /// `ros1` or `mcap`.
+    format: &'static str,
+    /// Where leader boxes came from: `virtual` (the front rule), `cnn` (the bag's
+    /// camera), or `none` (LIDAR-only mode).
+    camera: &'static str,
     /// Root mean square error of the estimate over scored scans with an estimate (m).
     rmse_m: f64,
     /// Largest such error (m).
@@ -85,6 +161,8 @@ struct ReplayReport {
     identity_switches: usize,
     /// Times the fusion FSM dropped the track.
     losses: usize,
+    /// Times a track started again after a loss (by the front rule).
+    reacquisitions: usize,
     /// Scans replayed.
     scans: usize,
     /// Scans with an annotation of the leader (the scored ones).
@@ -95,8 +173,20 @@ struct ReplayReport {
     duration_s: f64,
     /// Seconds after the first scan at which each loss happened.
     loss_times_s: Vec<f64>,
+    /// Seconds after the first scan at which each re-acquisition happened.
+    reacquisition_times_s: Vec<f64>,
+    /// Seconds in each state (Follower states, or fusion states in LIDAR-only mode).
+    state_seconds: BTreeMap<&'static str, f64>,
+    /// The Follower's events (state and fusion changes, control events), in order.
+    events: Vec<ReportEvent>,
+    /// Camera frames fed to the Follower.
+    camera_frames: usize,
+    /// Messages the Follower refused (each logged as a warning), skipped.
+    refused_messages: usize,
     /// Odometry or scan messages skipped because their stamp went backwards.
     skipped_out_of_order: usize,
+    /// The MCAP recording, with `--record`.
+    recording: Option<PathBuf>,
 }
 
 /// One scan's outcome.
@@ -120,23 +210,41 @@ pub fn run(args: ReplayArgs) -> anyhow::Result<()> {
         println!("{}", serde_json::to_string_pretty(&report)?);
     } else {
         println!(
-            "{}: {} scans over {:.1} s, leader {:?} annotated on {} scans",
+            "{}: {} bag, {} scans over {:.1} s, leader {:?} annotated on {} scans",
             args.bag.display(),
+            report.format,
             report.scans,
             report.duration_s,
             report.leader_id,
             report.scored_scans
         );
         println!(
-            "rmse {:.3} m, max {:.3} m, tracked {:.1} %, identity switches {}, losses {}",
+            "mode {} (camera: {}), {} camera frames",
+            report.mode, report.camera, report.camera_frames
+        );
+        println!(
+            "rmse {:.3} m, max {:.3} m, tracked {:.1} %, identity switches {}, losses {}, re-acquisitions {}",
             report.rmse_m,
             report.max_error_m,
             100.0 * report.tracked_fraction,
             report.identity_switches,
-            report.losses
+            report.losses,
+            report.reacquisitions
         );
+        let states: Vec<String> = report
+            .state_seconds
+            .iter()
+            .map(|(k, v)| format!("{k} {v:.1} s"))
+            .collect();
+        println!("states {}", states.join(", "));
         for t in &report.loss_times_s {
             println!("lost the track {t:.2} s after the first scan");
+        }
+        for t in &report.reacquisition_times_s {
+            println!("re-acquired a track by the front rule {t:.2} s after the first scan");
+        }
+        if let Some(r) = &report.recording {
+            println!("recording {}", r.display());
         }
     }
     Ok(())
@@ -225,180 +333,651 @@ fn front_candidate(candidates_in_lidar: &[Point2], robot_from_lidar: Pose2) -> O
         })
 }
 
-/// The mount of the scan's frame on the robot, from `/tf` (identity when unknown).
-fn mount(tf: Option<&TfBuffer>, frame: &str, robot_frame: &str, stamp: Timestamp) -> Pose2 {
-    tf.and_then(|tf| tf.lookup_pose2(robot_frame, frame, stamp).ok())
-        .unwrap_or(Pose2::IDENTITY)
+/// Horizontal field of view of the virtual camera (rad, 150°): wide enough to see every
+/// person the front rule can elect from a LIDAR mounted off the robot's centre line.
+pub const VIRTUAL_HFOV_RAD: f64 = 150.0 * std::f64::consts::PI / 180.0;
+/// Half-angle of the fusion's bootstrap cone in virtual-camera mode (rad, 80°): the front
+/// rule, in the robot frame, is the election's cone; seen from a LIDAR mounted at a corner
+/// (the laser data set's sits 0.85 m ahead and 0.24 m left of the base, turned 42°) its
+/// people lie well outside the forward camera's cone that the default assumes.
+pub const VIRTUAL_BOOTSTRAP_HALF_ANGLE_RAD: f64 = 80.0 * std::f64::consts::PI / 180.0;
+
+/// The virtual camera of the Follower mode without a real one: 640×480 pixels,
+/// [`VIRTUAL_HFOV_RAD`] wide.
+fn virtual_intrinsics() -> CameraIntrinsics {
+    CameraIntrinsics::from_hfov(640, 480, VIRTUAL_HFOV_RAD)
+}
+
+/// One synthetic person box whose centre and depth carry the Follower's camera geometry
+/// back to `target_in_lidar` exactly (the inverse of its `box_to_lidar`). `None` when
+/// the point is outside the virtual camera's view.
+fn virtual_person(
+    stamp: Timestamp,
+    target_in_lidar: Point2,
+    params: &FollowerParams,
+) -> Option<PersonObservations> {
+    let k = virtual_intrinsics();
+    let m = &params.mounting;
+    let height = m.body_centre_above_lidar_m;
+    let (u, v) = lidar_to_pixel(target_in_lidar, height, &k, &m.lidar_from_camera)?;
+    let in_camera = m.lidar_from_camera.inverse().transform_point(Point3::new(
+        target_in_lidar.x,
+        target_in_lidar.y,
+        height,
+    ));
+    let depth_m = in_camera.z - params.depth_to_body_centre_m;
+    if !(depth_m.is_finite() && depth_m > 0.0) {
+        return None;
+    }
+    // A small box: its size plays no part in the geometric recogniser beyond being valid.
+    let (w, h) = (20.0, 40.0);
+    Some(PersonObservations {
+        stamp,
+        intrinsics: k,
+        observations: vec![PersonObservation {
+            bbox: BoxPx::new(u - 0.5 * w, v - 0.5 * h, w, h),
+            depth_m: Some(depth_m),
+            score: 1.0,
+            crop: None,
+        }],
+    })
+}
+
+/// What the engine did with one scan.
+struct ScanOutcome {
+    /// The leader estimate in the scan's LIDAR frame (`None` when not tracking).
+    leader_in_lidar: Option<Point2>,
+    /// Whether the scan ended a track.
+    lost: bool,
+    /// Whether the scan started a track after an earlier one (re-acquisition).
+    reacquired: bool,
+    /// The state to account the time since the previous scan to.
+    state: &'static str,
+}
+
+/// Who elects the leader when the pipeline is not tracking.
+struct Election {
+    /// With `--start-on-truth`: the annotated start, followed from scan to scan until a
+    /// track starts; afterwards `None` (the front rule).
+    truth_target: Option<Point2>,
+    /// Whether `--start-on-truth` is waiting for the first annotation.
+    waiting_for_truth: bool,
+}
+
+impl Election {
+    /// The point to elect among this scan's candidates, if any.
+    fn target(&mut self, candidates: &[Point2], robot_from_lidar: Pose2) -> Option<Point2> {
+        if self.waiting_for_truth {
+            let start = self.truth_target?;
+            let nearest = candidates
+                .iter()
+                .copied()
+                .filter(|c| c.distance(start) <= START_MATCH_M)
+                .min_by(|a, b| a.distance(start).total_cmp(&b.distance(start)));
+            // Without a candidate near the start, the box still points at the start:
+            // the fusion only accepts it when a cluster agrees.
+            let target = nearest.unwrap_or(start);
+            self.truth_target = Some(target);
+            return Some(target);
+        }
+        front_candidate(candidates, robot_from_lidar)
+    }
+
+    /// A track started: later elections use the front rule.
+    fn started(&mut self) {
+        self.waiting_for_truth = false;
+        self.truth_target = None;
+    }
+}
+
+/// The LIDAR-only engine: the `LeaderTracker` alone.
+struct LidarEngine {
+    params: LeaderTrackerParams,
+    tracker: Option<LeaderTracker>,
+    pending_odometry: Vec<Odometry>,
+    tracked_once: bool,
+    last_update: Option<LeaderUpdate>,
+}
+
+impl LidarEngine {
+    fn odometry(&mut self, o: &Odometry) -> anyhow::Result<()> {
+        match self.tracker.as_mut() {
+            Some(t) => t
+                .on_odometry(o)
+                .with_context(|| format!("odometry at {}", o.stamp)),
+            None => {
+                self.pending_odometry.push(o.clone());
+                Ok(())
+            }
+        }
+    }
+
+    fn scan(
+        &mut self,
+        scan: &footsteps_core::LaserScan,
+        robot_from_lidar: Pose2,
+        election: &mut Election,
+    ) -> anyhow::Result<ScanOutcome> {
+        if self.tracker.is_none() {
+            let mut t = LeaderTracker::new(self.params, robot_from_lidar, Pose2::IDENTITY)
+                .context("building the leader tracker")?;
+            for o in self.pending_odometry.drain(..) {
+                t.on_odometry(&o)
+                    .with_context(|| format!("odometry at {}", o.stamp))?;
+            }
+            self.tracker = Some(t);
+        }
+        let Some(t) = self.tracker.as_mut() else {
+            bail!("the leader tracker was not built");
+        };
+        let was_tracking = t.state().is_tracking();
+        let update = t
+            .on_scan(scan)
+            .with_context(|| format!("scan at {}", scan.stamp))?;
+        let lost = was_tracking && !update.fusion.state.is_tracking();
+        let mut reacquired = false;
+        let mut leader_in_lidar = update.fusion.leader_in_lidar;
+        if !update.fusion.state.is_tracking()
+            && let Some(p) = election.target(&update.candidates_in_lidar, robot_from_lidar)
+        {
+            t.start_at(p).context("starting the track")?;
+            leader_in_lidar = Some(p);
+            reacquired = self.tracked_once;
+            self.tracked_once = true;
+            election.started();
+        }
+        if update.fusion.state.is_tracking() {
+            self.tracked_once = true;
+        }
+        let state = update.fusion.state.name();
+        self.last_update = Some(update);
+        Ok(ScanOutcome {
+            leader_in_lidar,
+            lost,
+            reacquired,
+            state,
+        })
+    }
+}
+
+/// The Follower engine (see the module docs).
+struct FollowerEngine {
+    params: FollowerParams,
+    follower: Option<Follower>,
+    /// The CNN recogniser, handed to the first Follower (camera mode only).
+    identifier: Option<footsteps_vision::identify::LeaderIdentifier>,
+    /// Whether the bag's camera frames feed the Follower (else the virtual camera).
+    camera_mode: bool,
+    pending_odometry: Vec<Odometry>,
+    last_odometry: Option<Odometry>,
+    tracked_once: bool,
+    refused: usize,
+    camera_frames: usize,
+    events: Vec<(Timestamp, String)>,
+}
+
+impl FollowerEngine {
+    fn handle(
+        &mut self,
+        message: &Message,
+        recorder: Option<&mut RunRecorder>,
+    ) -> Option<footsteps::follower::FollowerOutput> {
+        let follower = self.follower.as_mut()?;
+        match follower.handle(message) {
+            Ok(output) => {
+                for e in &output.events {
+                    self.events
+                        .push((message.stamp(), footsteps::record::event_text(e)));
+                }
+                if let Some(r) = recorder {
+                    r.follower(message, follower, &output);
+                }
+                Some(output)
+            }
+            Err(e) => {
+                self.refused += 1;
+                tracing::warn!(stamp = %message.stamp(), error = %e, "the follower refused a message");
+                None
+            }
+        }
+    }
+
+    fn odometry(&mut self, o: &Odometry, recorder: Option<&mut RunRecorder>) {
+        self.last_odometry = Some(o.clone());
+        if self.follower.is_none() {
+            self.pending_odometry.push(o.clone());
+            return;
+        }
+        self.handle(&Message::Odometry(o.clone()), recorder);
+    }
+
+    fn camera(&mut self, frame: footsteps_core::CameraFrame, recorder: Option<&mut RunRecorder>) {
+        if self.camera_mode && self.follower.is_some() {
+            self.camera_frames += 1;
+            self.handle(&Message::Camera(frame), recorder);
+        }
+    }
+
+    /// A new Follower at `world_from_robot`, fed the latest odometry so that its dead
+    /// reckoning continues from there.
+    fn build(&mut self, robot_from_lidar: Pose2, world_from_robot: Pose2) -> anyhow::Result<()> {
+        let mut params = self.params.clone();
+        params.mounting.robot_from_lidar = robot_from_lidar;
+        let identifier = self.identifier.take();
+        if identifier.is_none() {
+            params.recognition = Recognition::Geometric;
+        }
+        let mut follower = Follower::new(params, world_from_robot, None, identifier)
+            .context("building the follower")?;
+        let odometry: Vec<Odometry> = if self.pending_odometry.is_empty() {
+            self.last_odometry.iter().cloned().collect()
+        } else {
+            self.pending_odometry.drain(..).collect()
+        };
+        for o in odometry {
+            if let Err(e) = follower.handle(&Message::Odometry(o)) {
+                self.refused += 1;
+                tracing::warn!(error = %e, "the follower refused an odometry message");
+            }
+        }
+        self.follower = Some(follower);
+        Ok(())
+    }
+
+    fn scan(
+        &mut self,
+        scan: &footsteps_core::LaserScan,
+        robot_from_lidar: Pose2,
+        election: &mut Election,
+        mut recorder: Option<&mut RunRecorder>,
+    ) -> anyhow::Result<ScanOutcome> {
+        // The pipeline's bootstrap cone and camera geometry assume a LIDAR that faces
+        // forward; a LIDAR mounted turned (the laser data set's is) is presented to it as
+        // the same scan in a frame turned to face forward, ⟨F⟩, at the same place.
+        let forward_from_lidar = Pose2::new(0.0, 0.0, robot_from_lidar.theta);
+        let robot_from_forward = Pose2::new(robot_from_lidar.x, robot_from_lidar.y, 0.0);
+        let mut forward_scan = scan.clone();
+        forward_scan.angle_min += robot_from_lidar.theta;
+        if self.follower.is_none() {
+            if self.camera_mode {
+                // A real camera is calibrated against the LIDAR: carry it into ⟨F⟩ once.
+                // (The virtual camera is placed facing forward in ⟨F⟩ as it is.)
+                let turn = footsteps_core::Isometry3::from_translation_rpy(
+                    [0.0; 3],
+                    0.0,
+                    0.0,
+                    robot_from_lidar.theta,
+                );
+                self.params.mounting.lidar_from_camera =
+                    turn.compose(&self.params.mounting.lidar_from_camera);
+            }
+            self.build(robot_from_forward, Pose2::IDENTITY)?;
+        }
+        let was_tracking = self
+            .follower
+            .as_ref()
+            .is_some_and(|f| f.tracker().state().is_tracking());
+        let message = Message::Scan(forward_scan);
+        let output = self.handle(&message, recorder.as_deref_mut());
+        let Some(follower) = self.follower.as_ref() else {
+            bail!("the follower was not built");
+        };
+        let Some(update) = follower.last_update().filter(|_| output.is_some()) else {
+            return Ok(ScanOutcome {
+                leader_in_lidar: None,
+                lost: false,
+                reacquired: false,
+                state: follower.state().name(),
+            });
+        };
+        let tracking = update.fusion.state.is_tracking();
+        let lidar_from_world =
+            (update.world_from_robot * robot_from_forward * forward_from_lidar).inverse();
+        let leader_in_lidar = update
+            .estimate
+            .as_ref()
+            .filter(|_| tracking)
+            .map(|e| lidar_from_world * e.position);
+        let lost = was_tracking && !tracking;
+        let reacquired = !was_tracking && tracking && self.tracked_once;
+        if tracking {
+            self.tracked_once = true;
+            election.started();
+        }
+        let state = follower.state().name();
+        let lidar_from_forward = forward_from_lidar.inverse();
+        let candidates: Vec<Point2> = update
+            .candidates_in_lidar
+            .iter()
+            .map(|c| lidar_from_forward * *c)
+            .collect();
+        let world_from_robot = update.world_from_robot;
+        let lost_now = follower.tracker().state() == FusionState::Lost;
+        if !self.camera_mode && !tracking {
+            if self.tracked_once && lost_now {
+                // The bootstrap rule after a loss: start over with a fresh Follower where
+                // the old one had got to, and wait for the person in front.
+                let text = "bootstrap again after the loss";
+                self.events.push((scan.stamp, text.into()));
+                if let Some(r) = recorder.as_deref_mut() {
+                    r.event(scan.stamp, text);
+                }
+                self.build(robot_from_forward, world_from_robot)?;
+                self.handle(&message, None);
+            }
+            let target = election.target(&candidates, robot_from_lidar);
+            let people = target
+                .and_then(|t| virtual_person(scan.stamp, forward_from_lidar * t, &self.params));
+            tracing::debug!(?target, ?robot_from_lidar, forward = ?target.map(|t| forward_from_lidar * t), boxed = people.is_some(), "virtual camera");
+            if let Some(people) = people {
+                self.handle(&Message::People(people), recorder);
+            }
+        }
+        Ok(ScanOutcome {
+            leader_in_lidar,
+            lost,
+            reacquired,
+            state,
+        })
+    }
+}
+
+/// The engine the replay runs.
+// One engine per replay: the Follower is boxed already, the LIDAR engine holds the
+// tracker by value; the size difference costs nothing.
+#[allow(clippy::large_enum_variant)]
+enum Engine {
+    Lidar(LidarEngine),
+    Follower(Box<FollowerEngine>),
+}
+
+impl Engine {
+    /// The leader's first annotation is known (`--start-on-truth`): the LIDAR-only
+    /// tracker starts there at once (the annotation is in the last scan's frame, the frame
+    /// `start_at` expects); the Follower's virtual camera points there from the next scan.
+    fn start_on_truth(&mut self, election: &mut Election) -> anyhow::Result<()> {
+        if let (Engine::Lidar(e), Some(point)) = (self, election.truth_target)
+            && let Some(t) = e.tracker.as_mut()
+        {
+            t.start_at(point)
+                .context("starting the track on the truth")?;
+            e.tracked_once = true;
+            election.started();
+        }
+        Ok(())
+    }
+}
+
+/// The topics of a replay, from the arguments and the bag's format.
+fn source_topics(path: &Path, args: &ReplayArgs) -> anyhow::Result<SourceTopics> {
+    let format = BagFormat::detect(path)?;
+    // Look at the bag once to fill in the defaults that are present.
+    let probe = BagSource::open(
+        path,
+        SourceTopics {
+            scan: args.scan_topic.clone(),
+            odom: None,
+            ground_truth: None,
+            ground_truth_robot: None,
+            image: None,
+            depth: None,
+            camera_info: None,
+        },
+    )?;
+    let default = |given: &Option<String>, name: &str| {
+        given
+            .clone()
+            .or_else(|| probe.has_topic(name).then(|| name.to_owned()))
+    };
+    let mcap = format == BagFormat::Mcap;
+    let camera =
+        |given: &Option<String>, name: &str| if mcap { default(given, name) } else { None };
+    Ok(SourceTopics {
+        scan: args.scan_topic.clone(),
+        odom: default(&args.odom_topic, "/odom"),
+        ground_truth: default(
+            &args.ground_truth,
+            if mcap {
+                MCAP_GROUND_TRUTH
+            } else {
+                ROS1_GROUND_TRUTH
+            },
+        ),
+        ground_truth_robot: if mcap {
+            default(&args.ground_truth_robot, MCAP_GROUND_TRUTH_ROBOT)
+        } else {
+            None
+        },
+        image: camera(&args.image_topic, "/camera/color/image_raw"),
+        depth: camera(
+            &args.depth_topic,
+            "/camera/aligned_depth_to_color/image_raw",
+        ),
+        camera_info: camera(&args.camera_info_topic, "/camera/color/camera_info"),
+    })
 }
 
 fn replay(bag_path: &Path, args: &ReplayArgs) -> anyhow::Result<ReplayReport> {
-    let bag = Bag::open(bag_path).with_context(|| format!("opening bag {}", bag_path.display()))?;
-    for topic in [&args.scan_topic, &args.odom_topic, &args.ground_truth] {
-        if !bag.has_topic(topic) {
-            bail!(
-                "bag {} has no topic {topic} (it has: {})",
-                bag_path.display(),
-                bag.topics()
-                    .into_iter()
-                    .map(|(t, _)| t)
-                    .collect::<Vec<_>>()
-                    .join(", ")
-            );
-        }
+    let topics = source_topics(bag_path, args)
+        .with_context(|| format!("opening bag {}", bag_path.display()))?;
+    let source = BagSource::open(bag_path, topics)
+        .with_context(|| format!("opening bag {}", bag_path.display()))?;
+    let format = source.format();
+    if args.start_on_truth && format == BagFormat::Ros1 && args.leader_id.is_none() {
+        bail!("--start-on-truth needs --leader-id on a ROS 1 bag");
     }
-    let topics = Ros1Topics {
-        scan: Some(args.scan_topic.clone()),
-        odom: Some(args.odom_topic.clone()),
-        people: Some(args.ground_truth.clone()),
-        ..Ros1Topics::none()
-    };
-    let tf = if bag.has_topic("/tf") {
-        let tf_topics = Ros1Topics {
-            tf: Some("/tf".into()),
-            tf_static: bag.has_topic("/tf_static").then(|| "/tf_static".into()),
-            ..Ros1Topics::none()
-        };
-        Some(
-            bag.tf_buffer(&tf_topics, TfParams::default())
-                .with_context(|| format!("reading /tf of {}", bag_path.display()))?,
-        )
+    if source.topics().ground_truth.is_none() {
+        eprintln!(
+            "footsteps: {} has no ground-truth topic; the replay is not scored",
+            bag_path.display()
+        );
+    }
+    let mut engine = if args.lidar_only {
+        Engine::Lidar(LidarEngine {
+            params: LeaderTrackerParams {
+                use_filter_prior: args.filter_prior,
+                ..LeaderTrackerParams::default()
+            },
+            tracker: None,
+            pending_odometry: Vec::new(),
+            tracked_once: false,
+            last_update: None,
+        })
     } else {
-        None
+        let mut params = super::demo::load_params(args.config.as_deref())?;
+        params.tracker.use_filter_prior = args.filter_prior;
+        let camera_mode = source.has_camera() && !args.no_cnn;
+        if !camera_mode {
+            let fusion = &mut params.tracker.fusion;
+            fusion.bootstrap_half_angle_rad = fusion
+                .bootstrap_half_angle_rad
+                .max(VIRTUAL_BOOTSTRAP_HALF_ANGLE_RAD);
+        }
+        let identifier = if camera_mode {
+            Some(super::demo::load_identifier(args.json)?)
+        } else {
+            None
+        };
+        Engine::Follower(Box::new(FollowerEngine {
+            params,
+            follower: None,
+            identifier,
+            camera_mode,
+            pending_odometry: Vec::new(),
+            last_odometry: None,
+            tracked_once: false,
+            refused: 0,
+            camera_frames: 0,
+            events: Vec::new(),
+        }))
     };
+    let mut election = Election {
+        truth_target: None,
+        waiting_for_truth: args.start_on_truth,
+    };
+    let mut recorder: Option<RunRecorder> = None;
 
-    let mut tracker: Option<LeaderTracker> = None;
     let mut robot_frame = String::from("base_link");
     let mut results: Vec<ScanResult> = Vec::new();
     // Ground truth per scan index: (id, position in that scan's LIDAR frame).
     let mut truth: BTreeMap<usize, Vec<(u64, Point2)>> = BTreeMap::new();
+    let mut robot_truth: Option<Pose2> = None;
     let mut losses = Vec::new();
+    let mut reacquisitions = Vec::new();
+    let mut state_seconds: BTreeMap<&'static str, f64> = BTreeMap::new();
+    let mut last_state: Option<&'static str> = None;
     let mut skipped = 0usize;
     let mut last_odom: Option<Timestamp> = None;
-    let mut pending_odometry = Vec::new();
-    let mut started_on_truth = false;
 
-    let records = bag
-        .messages(&topics)
-        .with_context(|| format!("reading {}", bag_path.display()))?;
-    for record in records {
-        let record = record.with_context(|| format!("decoding {}", bag_path.display()))?;
-        match record.message {
-            BagMessage::Odometry(o) => {
-                if last_odom.is_some_and(|t| o.odometry.stamp < t) {
+    for input in source
+        .inputs()
+        .with_context(|| format!("reading {}", bag_path.display()))?
+    {
+        let input = input.with_context(|| format!("decoding {}", bag_path.display()))?;
+        match input {
+            ReplayInput::Odometry {
+                child_frame,
+                odometry,
+            } => {
+                if last_odom.is_some_and(|t| odometry.stamp < t) {
                     skipped += 1;
                     continue;
                 }
-                last_odom = Some(o.odometry.stamp);
-                robot_frame = msgs::normalize_frame(&o.child_frame_id).to_owned();
-                match tracker.as_mut() {
-                    Some(t) => t
-                        .on_odometry(&o.odometry)
-                        .with_context(|| format!("odometry at {}", o.odometry.stamp))?,
-                    None => pending_odometry.push(o.odometry),
+                last_odom = Some(odometry.stamp);
+                robot_frame = child_frame;
+                if let Some(r) = recorder.as_mut() {
+                    r.message(&Message::Odometry(odometry.clone()));
+                }
+                match &mut engine {
+                    Engine::Lidar(e) => e.odometry(&odometry)?,
+                    Engine::Follower(e) => e.odometry(&odometry, recorder.as_mut()),
                 }
             }
-            BagMessage::Scan(s) => {
-                let frame = msgs::normalize_frame(&s.frame_id).to_owned();
-                let robot_from_lidar = mount(tf.as_ref(), &frame, &robot_frame, s.scan.stamp);
-                if tracker.is_none() {
-                    let params = LeaderTrackerParams {
-                        use_filter_prior: args.filter_prior,
-                        ..LeaderTrackerParams::default()
-                    };
-                    let mut t = LeaderTracker::new(params, robot_from_lidar, Pose2::IDENTITY)
-                        .context("building the leader tracker")?;
-                    for o in pending_odometry.drain(..) {
-                        t.on_odometry(&o)
-                            .with_context(|| format!("odometry at {}", o.stamp))?;
-                    }
-                    tracker = Some(t);
-                }
-                let Some(t) = tracker.as_mut() else {
-                    continue;
-                };
-                if results.last().is_some_and(|r| s.scan.stamp < r.stamp) {
+            ReplayInput::Scan { frame, scan } => {
+                if results.last().is_some_and(|r| scan.stamp < r.stamp) {
                     skipped += 1;
                     continue;
                 }
-                let was_tracking = t.state().is_tracking();
-                let update = t
-                    .on_scan(&s.scan)
-                    .with_context(|| format!("scan at {}", s.scan.stamp))?;
-                let first_stamp = results.first().map_or(s.scan.stamp, |r| r.stamp);
-                if was_tracking && !update.fusion.state.is_tracking() {
-                    losses.push(s.scan.stamp.secs_since(first_stamp));
+                let robot_from_lidar = source.mount(&robot_frame, &frame, scan.stamp);
+                if recorder.is_none()
+                    && let Some(path) = &args.record
+                {
+                    let config = RecorderConfig {
+                        frames: RecorderFrames {
+                            robot_from_lidar,
+                            ..RecorderFrames::default()
+                        },
+                        ..RecorderConfig::default()
+                    };
+                    recorder =
+                        Some(RunRecorder::create(path, config).with_context(|| {
+                            format!("creating the recording {}", path.display())
+                        })?);
                 }
-                let mut leader_in_lidar = update.fusion.leader_in_lidar;
-                let may_elect = !args.start_on_truth || started_on_truth;
-                if may_elect && !update.fusion.state.is_tracking() {
-                    if let Some(p) = front_candidate(&update.candidates_in_lidar, robot_from_lidar)
-                    {
-                        t.start_at(p).context("starting the track")?;
-                        leader_in_lidar = Some(p);
+                if let Some(r) = recorder.as_mut() {
+                    r.message(&Message::Scan(scan.clone()));
+                }
+                let outcome = match &mut engine {
+                    Engine::Lidar(e) => {
+                        let outcome = e.scan(&scan, robot_from_lidar, &mut election)?;
+                        if let (Some(r), Some(u)) = (recorder.as_mut(), e.last_update.as_ref()) {
+                            r.robot_pose(scan.stamp, u.world_from_robot);
+                            if let Some(est) = u
+                                .estimate
+                                .as_ref()
+                                .filter(|_| outcome.leader_in_lidar.is_some())
+                            {
+                                r.leader(est);
+                            }
+                        }
+                        outcome
+                    }
+                    Engine::Follower(e) => {
+                        e.scan(&scan, robot_from_lidar, &mut election, recorder.as_mut())?
+                    }
+                };
+                let first_stamp = results.first().map_or(scan.stamp, |r| r.stamp);
+                let t = scan.stamp.secs_since(first_stamp);
+                if outcome.lost {
+                    losses.push(t);
+                    if let (Some(r), Engine::Lidar(_)) = (recorder.as_mut(), &engine) {
+                        r.event(scan.stamp, "leader lost");
                     }
                 }
+                if outcome.reacquired {
+                    reacquisitions.push(t);
+                }
+                if let (Some(state), Some(prev)) = (last_state, results.last()) {
+                    *state_seconds.entry(state).or_default() += scan.stamp.secs_since(prev.stamp);
+                }
+                last_state = Some(outcome.state);
                 tracing::debug!(
                     scan = results.len(),
-                    state = update.fusion.state.name(),
-                    leader = ?leader_in_lidar,
+                    state = outcome.state,
+                    leader = ?outcome.leader_in_lidar,
                     "scan"
                 );
                 results.push(ScanResult {
-                    stamp: s.scan.stamp,
+                    stamp: scan.stamp,
                     frame,
                     robot_from_lidar,
-                    leader_in_lidar,
+                    leader_in_lidar: outcome.leader_in_lidar,
                 });
             }
-            BagMessage::People(p) => {
+            ReplayInput::People { frame, people } => {
                 // Annotations belong to the last scan recorded before them.
                 let Some(k) = results.len().checked_sub(1) else {
                     continue;
                 };
                 let scan = &results[k];
-                let lidar_from_people = match p.frame_id.as_deref().map(msgs::normalize_frame) {
+                let gt = source.topics().ground_truth.clone().unwrap_or_default();
+                let lidar_from_people = match frame {
                     None => Pose2::IDENTITY,
                     Some(f) if f == scan.frame => Pose2::IDENTITY,
-                    Some(f) => tf
-                        .as_ref()
-                        .with_context(|| {
-                            format!(
-                                "{} is in frame {f} but the bag has no /tf",
-                                args.ground_truth
-                            )
-                        })?
-                        .lookup_pose2(&scan.frame, f, scan.stamp)
-                        .with_context(|| {
-                            format!("moving {} from {f} into {}", args.ground_truth, scan.frame)
-                        })?,
+                    Some(f) => source
+                        .lookup(&scan.frame, &f, scan.stamp)
+                        .with_context(|| format!("moving {gt} from {f} into {}", scan.frame))?,
                 };
-                if args.start_on_truth && !started_on_truth {
-                    let start = p
-                        .people
+                if election.waiting_for_truth
+                    && let Some(start) = people
                         .iter()
-                        .find(|q| Some(q.id) == args.leader_id)
-                        .map(|q| lidar_from_people * q.position);
-                    if let (Some(point), Some(t)) = (start, tracker.as_mut()) {
-                        // The annotation is in the frame of the last scan, the frame
-                        // `start_at` expects.
-                        t.start_at(point)
-                            .context("starting the track on the truth")?;
-                        started_on_truth = true;
-                    }
+                        .find(|(id, _)| Some(*id) == args.leader_id)
+                        .map(|(_, p)| lidar_from_people * *p)
+                {
+                    // Every annotation until the track starts moves the start along.
+                    election.truth_target = Some(start);
+                    engine.start_on_truth(&mut election)?;
                 }
                 let entry = truth.entry(k).or_default();
-                for person in &p.people {
-                    tracing::debug!(
-                        scan = k,
-                        id = person.id,
-                        x = person.position.x,
-                        y = person.position.y,
-                        "ground truth"
-                    );
-                    entry.push((person.id, lidar_from_people * person.position));
+                for (id, position) in &people {
+                    tracing::debug!(scan = k, id, x = position.x, y = position.y, "ground truth");
+                    entry.push((*id, lidar_from_people * *position));
                 }
             }
-            _ => {}
+            ReplayInput::RobotTruth { pose, .. } => robot_truth = Some(pose),
+            ReplayInput::LeaderTruth { pose, .. } => {
+                let (Some(k), Some(robot)) = (results.len().checked_sub(1), robot_truth) else {
+                    continue;
+                };
+                if truth.contains_key(&k) {
+                    continue;
+                }
+                let lidar_from_fixed = (robot * results[k].robot_from_lidar).inverse();
+                let leader = lidar_from_fixed * pose.position();
+                if election.waiting_for_truth {
+                    election.truth_target = Some(leader);
+                    engine.start_on_truth(&mut election)?;
+                }
+                truth.insert(k, vec![(MCAP_LEADER_ID, leader)]);
+            }
+            ReplayInput::Camera(frame) => {
+                if let Some(r) = recorder.as_mut() {
+                    r.message(&Message::Camera(frame.clone()));
+                }
+                if let Engine::Follower(e) = &mut engine {
+                    e.camera(frame, recorder.as_mut());
+                }
+            }
         }
     }
     if results.is_empty() {
@@ -408,20 +987,31 @@ fn replay(bag_path: &Path, args: &ReplayArgs) -> anyhow::Result<ReplayReport> {
             args.scan_topic
         );
     }
+    let recording = match (recorder, &args.record) {
+        (Some(r), Some(path)) => {
+            r.finish()
+                .with_context(|| format!("writing the recording {}", path.display()))?;
+            Some(path.clone())
+        }
+        _ => None,
+    };
 
-    let leader_id = args.leader_id.or_else(|| {
-        truth.iter().find_map(|(&k, people)| {
-            let mount = results[k].robot_from_lidar;
-            people
-                .iter()
-                .filter(|(_, p)| (mount * *p).x > 0.0)
-                .min_by(|(_, a), (_, b)| {
-                    let (a, b) = (mount * *a, mount * *b);
-                    a.y.atan2(a.x).abs().total_cmp(&b.y.atan2(b.x).abs())
-                })
-                .map(|(id, _)| *id)
-        })
-    });
+    let leader_id = args
+        .leader_id
+        .or_else(|| (format == BagFormat::Mcap).then_some(MCAP_LEADER_ID))
+        .or_else(|| {
+            truth.iter().find_map(|(&k, people)| {
+                let mount = results[k].robot_from_lidar;
+                people
+                    .iter()
+                    .filter(|(_, p)| (mount * *p).x > 0.0)
+                    .min_by(|(_, a), (_, b)| {
+                        let (a, b) = (mount * *a, mount * *b);
+                        a.y.atan2(a.x).abs().total_cmp(&b.y.atan2(b.x).abs())
+                    })
+                    .map(|(id, _)| *id)
+            })
+        });
 
     let mut errors = Vec::new();
     let mut scored = 0usize;
@@ -467,7 +1057,26 @@ fn replay(bag_path: &Path, args: &ReplayArgs) -> anyhow::Result<ReplayReport> {
     };
     let first = results[0].stamp;
     let last = results[results.len() - 1].stamp;
+    let (mode, camera, events, camera_frames, refused) = match &engine {
+        Engine::Lidar(_) => ("lidar_only", "none", Vec::new(), 0, 0),
+        Engine::Follower(e) => (
+            "follower",
+            if e.camera_mode { "cnn" } else { "virtual" },
+            e.events
+                .iter()
+                .map(|(t, event)| ReportEvent {
+                    t_s: t.secs_since(first),
+                    event: event.clone(),
+                })
+                .collect(),
+            e.camera_frames,
+            e.refused,
+        ),
+    };
     Ok(ReplayReport {
+        mode,
+        format: format.name(),
+        camera,
         rmse_m,
         max_error_m: errors.iter().copied().fold(0.0, f64::max),
         tracked_fraction: if scored == 0 {
@@ -477,12 +1086,19 @@ fn replay(bag_path: &Path, args: &ReplayArgs) -> anyhow::Result<ReplayReport> {
         },
         identity_switches: switches,
         losses: losses.len(),
+        reacquisitions: reacquisitions.len(),
         scans: results.len(),
         scored_scans: scored,
         leader_id,
         duration_s: last.secs_since(first),
         loss_times_s: losses,
+        reacquisition_times_s: reacquisitions,
+        state_seconds,
+        events,
+        camera_frames,
+        refused_messages: refused,
         skipped_out_of_order: skipped,
+        recording,
     })
 }
 

@@ -1,13 +1,22 @@
 //! `footsteps sim`: run a scenario in the simulator with a chosen driver, write the run log
-//! (every sensor message and the ground truth) and a figure, and print a summary.
+//! (every sensor message and the ground truth) and a figure, and print a summary
+//! (`--json`: one object, keys in docs/CLI.md). `--driver pipeline` puts the whole
+//! `Follower` in the loop (as `demo` does); `--record FILE.mcap` also writes the run as a
+//! ROS 2 MCAP recording.
 
+use super::demo::obstacle_polygons;
 use anyhow::{Context, bail};
 use footsteps::drivers::{GroundTruthDriver, GroundTruthDriverParams};
+use footsteps::follower::{Follower, FollowerOutput};
+use footsteps::record::{RunRecorder, sim_frames};
 use footsteps::report::error_stats::{ErrorStats, distance_to_polyline};
+use footsteps::run::{PipelineObserver, PipelineRun, RunOptions, RunReport, run_pipeline_observed};
 use footsteps_core::{LaserScan, Message, Point2, Pose2, Twist};
+use footsteps_io::mcap_log::RecorderConfig;
 use footsteps_io::plot::{Figure, Series, SeriesStyle};
 use footsteps_io::runlog::{RunLogHeader, RunLogWriter};
-use footsteps_sim::{ObstacleShape, PersonId, Scenario, SimEvent, Simulator};
+use footsteps_sim::{PersonId, Scenario, SimEvent, Simulator, StepOutput};
+use serde::Serialize;
 use std::collections::BTreeMap;
 use std::io::{BufWriter, IsTerminal};
 use std::path::{Path, PathBuf};
@@ -19,6 +28,19 @@ pub enum Driver {
     GroundTruth,
     /// Never move (to look at sensors and scenarios).
     Stand,
+    /// The full pipeline (the `Follower`) drives the robot from its sensors, as in `demo`.
+    Pipeline,
+}
+
+impl Driver {
+    /// Snake-case name, as in reports.
+    pub fn name(self) -> &'static str {
+        match self {
+            Driver::GroundTruth => "ground_truth",
+            Driver::Stand => "stand",
+            Driver::Pipeline => "pipeline",
+        }
+    }
 }
 
 /// Arguments of `footsteps sim`.
@@ -42,17 +64,37 @@ pub struct SimArgs {
     /// labels and events), for smaller logs.
     #[arg(long)]
     pub no_truth: bool,
+    /// Print the report as one JSON object on stdout.
+    #[arg(long)]
+    pub json: bool,
+    /// Also record the run as MCAP (ROS 2 schemas, opens in Foxglove).
+    #[arg(long, value_name = "FILE.mcap")]
+    pub record: Option<PathBuf>,
+    /// With `--driver pipeline`: tell people apart by geometry only, without the CNN.
+    #[arg(long)]
+    pub no_cnn: bool,
+    /// With `--driver pipeline`: the robot config file (TOML; default: built-in defaults).
+    #[arg(long)]
+    pub config: Option<PathBuf>,
 }
 
 /// What a run produced, for the summary and for tests.
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, Serialize)]
 pub struct RunSummary {
+    /// Scenario name.
+    pub scenario: String,
+    /// Seed of the run.
+    pub seed: u64,
+    /// Who drove (`ground_truth`, `stand`, `pipeline`).
+    pub driver: &'static str,
     /// The run log's path.
     pub log: PathBuf,
     /// The SVG figure's path.
     pub svg: PathBuf,
     /// The PNG figure's path.
     pub png: PathBuf,
+    /// The MCAP recording, with `--record`.
+    pub recording: Option<PathBuf>,
     /// Simulated seconds.
     pub simulated_s: f64,
     /// Wall-clock seconds.
@@ -62,18 +104,49 @@ pub struct RunSummary {
     /// Collision events.
     pub collisions: usize,
     /// Distance from the robot to the leader's true path after the bootstrap.
+    #[serde(skip)]
     pub following_error: ErrorStats,
     /// Straight-line distance robot–leader at the end (m).
     pub final_gap_m: f64,
     /// What the scenario is built to provoke.
+    #[serde(skip)]
     pub expected: Vec<footsteps_sim::ExpectedEvent>,
+    /// The pipeline's run report (as `demo --json`), with `--driver pipeline`.
+    pub pipeline: Option<RunReport>,
+}
+
+/// The JSON report: the summary with the error statistics under demo's key names.
+#[derive(Debug, Serialize)]
+struct JsonReport<'a> {
+    #[serde(flatten)]
+    summary: &'a RunSummary,
+    error_rms_m: f64,
+    error_p95_m: f64,
+    error_max_m: f64,
+    error_samples: usize,
 }
 
 /// Runs `footsteps sim`.
 pub fn run(args: SimArgs) -> anyhow::Result<()> {
     let summary = simulate(&args)?;
     let e = &summary.following_error;
-    println!("scenario      {}", args.scenario.display());
+    if args.json {
+        let report = JsonReport {
+            summary: &summary,
+            error_rms_m: e.rms_m,
+            error_p95_m: e.p95_m,
+            error_max_m: e.max_m,
+            error_samples: e.samples,
+        };
+        println!("{}", serde_json::to_string_pretty(&report)?);
+        return Ok(());
+    }
+    println!(
+        "scenario      {} (seed {}, driver {})",
+        args.scenario.display(),
+        summary.seed,
+        summary.driver
+    );
     println!(
         "simulated     {:.1} s in {:.2} s wall ({:.0}x real time)",
         summary.simulated_s,
@@ -92,6 +165,12 @@ pub fn run(args: SimArgs) -> anyhow::Result<()> {
         e.rms_m, e.p95_m, e.max_m, e.samples
     );
     println!("final gap     {:.2} m", summary.final_gap_m);
+    if let Some(r) = &summary.pipeline {
+        println!(
+            "pipeline      {} identity switches, {} stops, {} alarms, {} faults",
+            r.identity_switches, r.stops, r.alarms, r.faults
+        );
+    }
     for e in &summary.expected {
         println!(
             "expected      {:?} from {:.1} s to {:.1} s: {}",
@@ -104,7 +183,113 @@ pub fn run(args: SimArgs) -> anyhow::Result<()> {
         summary.svg.display(),
         summary.png.display()
     );
+    if let Some(r) = &summary.recording {
+        println!("recording     {}", r.display());
+    }
     Ok(())
+}
+
+/// Everything the run log, the figure and the summary need from the simulator's steps;
+/// the same for every driver.
+struct StepSink {
+    /// The run log; taken when it is finished.
+    log: Option<RunLogWriter<BufWriter<std::fs::File>>>,
+    recorder: Option<RunRecorder>,
+    no_truth: bool,
+    error: Option<anyhow::Error>,
+    messages: BTreeMap<&'static str, usize>,
+    collisions: usize,
+    snapshot: Option<(LaserScan, Pose2)>,
+    snapshot_time: f64,
+    robot_from_lidar: Pose2,
+    pedestrian_paths: BTreeMap<PersonId, Vec<Point2>>,
+    robot_positions: Vec<(f64, Point2)>,
+    leader_positions: Vec<Point2>,
+    steps: u64,
+    last_gap_m: f64,
+}
+
+impl StepSink {
+    fn step(&mut self, out: &StepOutput) {
+        if self.error.is_none()
+            && let Err(e) = self.write(out)
+        {
+            self.error = Some(e);
+        }
+        if let Some(r) = &mut self.recorder {
+            r.step(out);
+        }
+        for m in &out.messages {
+            let kind = match m {
+                Message::Scan(scan) => {
+                    if self.snapshot.is_none() && scan.stamp.as_secs_f64() >= self.snapshot_time {
+                        self.snapshot =
+                            Some((scan.clone(), out.truth.robot * self.robot_from_lidar));
+                    }
+                    "scans"
+                }
+                Message::Odometry(_) => "odometry",
+                Message::People(_) => "camera frames",
+                Message::Camera(_) => "rgb-d frames",
+            };
+            *self.messages.entry(kind).or_default() += 1;
+        }
+        self.collisions += out
+            .events
+            .iter()
+            .filter(|e| matches!(e, SimEvent::Collision { .. }))
+            .count();
+        if self.steps % 10 == 0 {
+            for p in &out.truth.pedestrians {
+                self.pedestrian_paths
+                    .entry(p.id)
+                    .or_default()
+                    .push(p.pose.position());
+            }
+        }
+        self.steps += 1;
+        let robot = out.truth.robot.position();
+        let leader = out.truth.leader.pose.position();
+        self.robot_positions
+            .push((out.truth.stamp.as_secs_f64(), robot));
+        self.leader_positions.push(leader);
+        self.last_gap_m = robot.distance(leader);
+    }
+
+    fn write(&mut self, out: &StepOutput) -> anyhow::Result<()> {
+        let Some(log) = self.log.as_mut() else {
+            bail!("the run log is already finished");
+        };
+        for m in &out.messages {
+            log.write_message(m)?;
+        }
+        for labels in &out.camera_truth {
+            log.write_record(labels.stamp, "camera_truth", labels)?;
+        }
+        for event in &out.events {
+            log.write_record(out.stamp, "event", event)?;
+        }
+        if !self.no_truth {
+            log.write_record(out.stamp, "truth", &out.truth)?;
+        }
+        Ok(())
+    }
+}
+
+/// The pipeline driver's observer: the run log and figure data from the steps, the
+/// follower's answers into the recording.
+struct PipelineSink<'a>(&'a mut StepSink);
+
+impl PipelineObserver for PipelineSink<'_> {
+    fn follower(&mut self, message: &Message, follower: &Follower, output: &FollowerOutput) {
+        if let Some(r) = &mut self.0.recorder {
+            r.follower(message, follower, output);
+        }
+    }
+
+    fn step(&mut self, step: &StepOutput) {
+        self.0.step(step);
+    }
 }
 
 /// Runs the scenario and writes its outputs.
@@ -139,139 +324,185 @@ pub fn simulate(args: &SimArgs) -> anyhow::Result<RunSummary> {
         "walls": sim.map().segments(),
         "expected": scenario.expected,
     });
-    let mut log = RunLogWriter::new(
+    let log = RunLogWriter::new(
         BufWriter::new(file),
         &RunLogHeader::new(&scenario.name, seed, meta),
     )?;
+    let recorder = match &args.record {
+        Some(path) => Some(
+            RunRecorder::create(
+                path,
+                RecorderConfig {
+                    frames: sim_frames(sim.mounts()),
+                    ..RecorderConfig::default()
+                },
+            )
+            .with_context(|| format!("creating the recording {}", path.display()))?,
+        ),
+        None => None,
+    };
+    let mut sink = StepSink {
+        log: Some(log),
+        recorder,
+        no_truth: args.no_truth,
+        error: None,
+        messages: BTreeMap::new(),
+        collisions: 0,
+        snapshot: None,
+        snapshot_time: 0.5 * scenario.duration_s,
+        robot_from_lidar: sim.mounts().robot_from_lidar,
+        pedestrian_paths: BTreeMap::new(),
+        robot_positions: Vec::new(),
+        leader_positions: Vec::new(),
+        steps: 0,
+        last_gap_m: f64::NAN,
+    };
 
     let steps = (scenario.duration_s / sim.dt()).round() as u64;
-    let progress = (std::io::stderr().is_terminal() && steps > 2000).then(|| {
-        let bar = indicatif::ProgressBar::new(steps);
-        bar.set_style(
-            indicatif::ProgressStyle::with_template("{bar:40} {pos}/{len} steps ({eta})")
-                .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
-        );
-        bar
-    });
-
-    let mut driver = GroundTruthDriver::new(GroundTruthDriverParams {
-        robot_from_lidar: sim.mounts().robot_from_lidar,
-        ..Default::default()
-    });
-    let mut truth = sim.truth();
-    let mut messages: BTreeMap<&'static str, usize> = BTreeMap::new();
-    let mut collisions = 0;
-    let mut snapshot: Option<(LaserScan, Pose2)> = None;
-    let snapshot_time = 0.5 * scenario.duration_s;
-    let mut pedestrian_paths: BTreeMap<PersonId, Vec<Point2>> = BTreeMap::new();
-    let mut robot_positions = Vec::new();
-    for step in 0..steps {
-        let command = match args.driver {
-            Driver::GroundTruth => driver.command(&truth),
-            Driver::Stand => Twist::ZERO,
+    let mut pipeline = None;
+    if args.driver == Driver::Pipeline {
+        let identifier = if args.no_cnn {
+            None
+        } else {
+            Some(super::demo::load_identifier(args.json)?)
         };
-        let out = sim.step(command);
-        for m in &out.messages {
-            log.write_message(m)?;
-            let kind = match m {
-                Message::Scan(scan) => {
-                    driver.observe_scan(scan);
-                    if snapshot.is_none() && scan.stamp.as_secs_f64() >= snapshot_time {
-                        snapshot = Some((
-                            scan.clone(),
-                            out.truth.robot * sim.mounts().robot_from_lidar,
-                        ));
-                    }
-                    "scans"
+        let options = RunOptions {
+            seed,
+            params: super::demo::load_params(args.config.as_deref())?,
+            ..RunOptions::default()
+        };
+        let bar = super::demo::progress_bar(!args.json);
+        let run = run_pipeline_observed(
+            &scenario,
+            &options,
+            identifier,
+            |f| {
+                if let Some(bar) = &bar {
+                    bar.set_position((f * 1000.0) as u64);
                 }
-                Message::Odometry(_) => "odometry",
-                Message::People(_) => "camera frames",
-                Message::Camera(_) => "rgb-d frames",
+            },
+            &mut PipelineSink(&mut sink),
+        )?;
+        if let Some(bar) = bar {
+            bar.finish_and_clear();
+        }
+        // The clock of the figure's simulator must match the run's.
+        while !sim.is_finished() {
+            sim.step(Twist::ZERO);
+        }
+        pipeline = Some(run);
+    } else {
+        let progress = (std::io::stderr().is_terminal() && steps > 2000 && !args.json).then(|| {
+            let bar = indicatif::ProgressBar::new(steps);
+            bar.set_style(
+                indicatif::ProgressStyle::with_template("{bar:40} {pos}/{len} steps ({eta})")
+                    .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+            );
+            bar
+        });
+        let mut driver = GroundTruthDriver::new(GroundTruthDriverParams {
+            robot_from_lidar: sim.mounts().robot_from_lidar,
+            ..Default::default()
+        });
+        let mut truth = sim.truth();
+        for step in 0..steps {
+            let command = match args.driver {
+                Driver::GroundTruth => driver.command(&truth),
+                Driver::Stand | Driver::Pipeline => Twist::ZERO,
             };
-            *messages.entry(kind).or_default() += 1;
-        }
-        for labels in &out.camera_truth {
-            log.write_record(labels.stamp, "camera_truth", labels)?;
-        }
-        for event in &out.events {
-            if matches!(event, SimEvent::Collision { .. }) {
-                collisions += 1;
+            if let Some(r) = &mut sink.recorder {
+                r.command(truth.stamp, command);
             }
-            log.write_record(out.stamp, "event", event)?;
-        }
-        if !args.no_truth {
-            log.write_record(out.stamp, "truth", &out.truth)?;
-        }
-        if step % 10 == 0 {
-            for p in &out.truth.pedestrians {
-                pedestrian_paths
-                    .entry(p.id)
-                    .or_default()
-                    .push(p.pose.position());
+            let out = sim.step(command);
+            for m in &out.messages {
+                if let Message::Scan(scan) = m {
+                    driver.observe_scan(scan);
+                }
+            }
+            sink.step(&out);
+            truth = out.truth;
+            if let Some(bar) = &progress {
+                bar.set_position(step + 1);
             }
         }
-        truth = out.truth;
-        robot_positions.push((truth.stamp.as_secs_f64(), truth.robot.position()));
-        if let Some(bar) = &progress {
-            bar.set_position(step + 1);
+        if let Some(bar) = progress {
+            bar.finish_and_clear();
         }
     }
-    if let Some(bar) = progress {
-        bar.finish_and_clear();
+    if let Some(e) = sink.error.take() {
+        return Err(e.context(format!("writing {}", log_path.display())));
     }
-    log.finish()?;
+    if let Some(log) = sink.log.take() {
+        log.finish()?;
+    }
+    let recording = match (sink.recorder.take(), &args.record) {
+        (Some(r), Some(path)) => {
+            r.finish()
+                .with_context(|| format!("writing the recording {}", path.display()))?;
+            Some(path.clone())
+        }
+        _ => None,
+    };
 
-    // Following error: distance from the robot to the leader's path once the leader walks.
-    // The robot first has to drive to where the leader stood for the bootstrap.
-    let footsteps: Vec<Point2> = std::iter::once(scenario.robot.start.position())
-        .chain(sim.leader_trajectory().iter().map(|t| t.pose.position()))
-        .collect();
-    let bootstrap_end = scenario.leader.start_time_s + 1.0;
-    let mut hint = 0;
-    let errors: Vec<f64> = robot_positions
-        .iter()
-        .filter(|(t, _)| *t > bootstrap_end)
-        .map(|(_, p)| distance_to_polyline(*p, &footsteps, &mut hint))
-        .collect();
+    let following_error = match &pipeline {
+        Some(run) => ErrorStats {
+            samples: run.report.error_samples,
+            rms_m: run.report.error_rms_m,
+            p95_m: run.report.error_p95_m,
+            max_m: run.report.error_max_m,
+        },
+        None => {
+            // Following error: distance from the robot to the leader's path once the
+            // leader walks. The robot first has to drive to where the leader stood for
+            // the bootstrap.
+            let footsteps: Vec<Point2> = std::iter::once(scenario.robot.start.position())
+                .chain(sink.leader_positions.iter().copied())
+                .collect();
+            let bootstrap_end = scenario.leader.start_time_s + 1.0;
+            let mut hint = 0;
+            let errors: Vec<f64> = sink
+                .robot_positions
+                .iter()
+                .filter(|(t, _)| *t > bootstrap_end)
+                .map(|(_, p)| distance_to_polyline(*p, &footsteps, &mut hint))
+                .collect();
+            ErrorStats::from_errors(&errors)
+        }
+    };
 
-    let figure = figure(
-        &sim,
-        &scenario,
-        &footsteps,
-        &pedestrian_paths,
-        snapshot.as_ref(),
-        seed,
-    );
+    let figure = figure(&sim, &scenario, &sink, pipeline.as_ref(), seed);
     let svg = out_dir.join("run.svg");
     let png = out_dir.join("run.png");
     let size = figure.size_for_width(1400);
     figure.save_svg(&svg, size)?;
     figure.save_png(&png, size)?;
     Ok(RunSummary {
+        scenario: scenario.name.clone(),
+        seed,
+        driver: args.driver.name(),
         log: log_path,
         svg,
         png,
+        recording,
         simulated_s: sim.time().as_secs_f64(),
         wall_s: started.elapsed().as_secs_f64(),
-        messages,
-        collisions,
-        following_error: ErrorStats::from_errors(&errors),
-        final_gap_m: truth
-            .robot
-            .position()
-            .distance(truth.leader.pose.position()),
+        messages: sink.messages,
+        collisions: sink.collisions,
+        following_error,
+        final_gap_m: sink.last_gap_m,
         expected: scenario.expected.clone(),
+        pipeline: pipeline.map(|run| run.report),
     })
 }
 
 /// The paper-style top view: walls, leader (red) and robot (blue) paths, footsteps,
-/// pedestrians, obstacles and a LIDAR snapshot with the robot's footprint at that moment.
+/// pedestrians, obstacles and a LIDAR snapshot with the robot's footprint at that moment;
+/// with the pipeline driver also the reconstructed clothoid path (green).
 fn figure(
     sim: &Simulator,
     scenario: &Scenario,
-    footsteps: &[Point2],
-    pedestrians: &BTreeMap<PersonId, Vec<Point2>>,
-    snapshot: Option<&(LaserScan, Pose2)>,
+    sink: &StepSink,
+    pipeline: Option<&PipelineRun>,
     seed: u64,
 ) -> Figure {
     let mut fig = Figure {
@@ -282,21 +513,8 @@ fn figure(
         walls: sim.map().segments().iter().map(|s| [s.a, s.b]).collect(),
         ..Default::default()
     };
-    for o in &scenario.obstacles {
-        match &o.shape {
-            ObstacleShape::Polygon(points) => fig.polygons.push(points.clone()),
-            ObstacleShape::Circle(c) => fig.polygons.push(
-                (0..24)
-                    .map(|k| {
-                        c.centre
-                            + Point2::from_angle(k as f64 * std::f64::consts::TAU / 24.0)
-                                * c.radius_m
-                    })
-                    .collect(),
-            ),
-        }
-    }
-    if let Some((scan, world_from_lidar)) = snapshot {
+    fig.polygons.extend(obstacle_polygons(scenario));
+    if let Some((scan, world_from_lidar)) = &sink.snapshot {
         let world_from_robot = *world_from_lidar * sim.mounts().robot_from_lidar.inverse();
         fig.polygons
             .push(scenario.robot.params.footprint.outline(world_from_robot));
@@ -318,10 +536,10 @@ fn figure(
         (20, 170, 170),
         (120, 120, 30),
     ];
-    for (i, (id, path)) in pedestrians.iter().enumerate() {
+    for (i, (id, path)) in sink.pedestrian_paths.iter().enumerate() {
         let name = scenario
             .pedestrians
-            .get(id.0 as usize - 1)
+            .get((id.0 as usize).wrapping_sub(1))
             .map(|p| p.name.as_str())
             .unwrap_or("pedestrian");
         fig.series.push(Series {
@@ -345,7 +563,7 @@ fn figure(
         color: (220, 30, 30),
         style: SeriesStyle::Line,
         size: 2,
-        points: footsteps[1..].to_vec(),
+        points: sink.leader_positions.clone(),
     });
     fig.series.push(Series {
         label: "footsteps".into(),
@@ -354,16 +572,21 @@ fn figure(
         size: 2,
         points: sim.leader_footsteps().iter().map(|f| f.position).collect(),
     });
+    if let Some(run) = pipeline {
+        fig.series.push(Series {
+            label: "clothoid path".into(),
+            color: (20, 160, 60),
+            style: SeriesStyle::Line,
+            size: 2,
+            points: run.traces.path.clone(),
+        });
+    }
     fig.series.push(Series {
         label: "robot".into(),
         color: (30, 70, 220),
         style: SeriesStyle::Line,
         size: 2,
-        points: sim
-            .robot_trajectory()
-            .iter()
-            .map(|t| t.pose.position())
-            .collect(),
+        points: sink.robot_positions.iter().map(|(_, p)| *p).collect(),
     });
     fig
 }
@@ -382,6 +605,10 @@ mod tests {
             out: Some(out.to_path_buf()),
             duration: Some(12.0),
             no_truth: false,
+            json: false,
+            record: None,
+            no_cnn: true,
+            config: None,
         }
     }
 

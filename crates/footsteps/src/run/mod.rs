@@ -13,14 +13,14 @@ pub use score::{ExpectedCheck, IdentityScore, RunReport, TimingStats};
 pub use vision_stack::{VisionStackError, build_identifier};
 
 use crate::follower::{
-    Follower, FollowerError, FollowerEvent, FollowerParams, FollowerState, Recognition,
-    SensorMounting,
+    Follower, FollowerError, FollowerEvent, FollowerOutput, FollowerParams, FollowerState,
+    Recognition, SensorMounting,
 };
 use crate::report::error_stats::ErrorStats;
 use footsteps_control::{EventKind, MotionState};
 use footsteps_core::{Message, Point2, Twist};
 use footsteps_estimation::fusion::FusionState;
-use footsteps_sim::{Scenario, SimError, SimEvent, Simulator};
+use footsteps_sim::{Scenario, SimError, SimEvent, Simulator, StepOutput};
 use footsteps_vision::identify::LeaderIdentifier;
 use std::collections::BTreeMap;
 use thiserror::Error;
@@ -91,13 +91,36 @@ pub struct PipelineRun {
     pub traces: Traces,
 }
 
+/// Watches a pipeline run as it goes (e.g. to record it): called for every simulator
+/// step and for every message the follower handled. Every method defaults to nothing.
+pub trait PipelineObserver {
+    /// The follower handled `message` and answered `output`.
+    fn follower(&mut self, _message: &Message, _follower: &Follower, _output: &FollowerOutput) {}
+    /// A simulator step finished (its messages were all handed to the follower).
+    fn step(&mut self, _step: &StepOutput) {}
+}
+
+/// The observer that watches nothing.
+impl PipelineObserver for () {}
+
 /// Runs `scenario` with the full pipeline in the loop. `identifier` is the CNN
 /// recogniser (`None`: geometric recognition); `progress` is called with the fraction done.
 pub fn run_pipeline(
     scenario: &Scenario,
     options: &RunOptions,
     identifier: Option<LeaderIdentifier>,
+    progress: impl FnMut(f64),
+) -> Result<PipelineRun, RunError> {
+    run_pipeline_observed(scenario, options, identifier, progress, &mut ())
+}
+
+/// [`run_pipeline`] with an observer that sees every step and every follower answer.
+pub fn run_pipeline_observed(
+    scenario: &Scenario,
+    options: &RunOptions,
+    identifier: Option<LeaderIdentifier>,
     mut progress: impl FnMut(f64),
+    observer: &mut dyn PipelineObserver,
 ) -> Result<PipelineRun, RunError> {
     let wall = std::time::Instant::now();
     let mut sim = Simulator::new(scenario, options.seed)?;
@@ -142,6 +165,7 @@ pub fn run_pipeline(
             score.timing(message, started.elapsed().as_secs_f64());
             match result {
                 Ok(output) => {
+                    observer.follower(message, &follower, &output);
                     if let Some(twist) = output.command {
                         command = twist;
                     }
@@ -165,6 +189,7 @@ pub fn run_pipeline(
                 Err(error) => score.skipped(message, &error),
             }
         }
+        observer.step(&out);
         let t = out.stamp.as_secs_f64();
         let robot = out.truth.robot.position();
         score.step(
