@@ -23,19 +23,28 @@ use std::process::{Child, Command, Stdio};
 use std::sync::mpsc;
 use std::time::{Duration, Instant};
 
-use footsteps::node::{loopback_node, reliable_qos, subscribe};
+use footsteps::follower::{Follower, FollowerParams, Recognition};
+use footsteps::node::{
+    FootstepsNode, NodeParams, advertise, loopback_node, reliable_qos, sensor_qos, subscribe,
+    type_name,
+};
+use footsteps_core::{CameraIntrinsics, DepthImage, Odometry, Pose2, RgbImage, Timestamp, Twist};
 use footsteps_io::ros2::msgs::geometry_msgs::Twist as TwistMsg;
+use footsteps_io::ros2::msgs::nav_msgs::Odometry as OdometryMsg;
+use footsteps_io::ros2::msgs::sensor_msgs::{CameraInfo, Image};
+use footsteps_io::ros2::msgs::std_msgs::StringMsg;
+use ros2_client::Name;
 
 /// Set in the re-run inside the network namespace.
 const NETNS_ENV: &str = "FOOTSTEPS_NODE_TEST_IN_NETNS";
 
-/// The domain of this test. Inside a private namespace nothing else can be on it; on the
-/// shared loopback the process id spreads concurrent runs over 50 domains.
-fn domain_id() -> u16 {
+/// The domain of test number `k`. Inside a private namespace nothing else can be on it;
+/// on the shared loopback the process id spreads concurrent runs over 40 domains.
+fn domain_id(k: u16) -> u16 {
     if std::env::var_os(NETNS_ENV).is_some() {
-        77
+        70 + k
     } else {
-        150 + (std::process::id() % 50) as u16
+        150 + 2 * (std::process::id() % 40) as u16 + k
     }
 }
 
@@ -89,34 +98,40 @@ fn log_file(name: &str) -> std::fs::File {
     std::fs::File::create(dir.join(name)).expect("log file in the target tmp dir")
 }
 
+/// Re-runs the test `name` inside a fresh network namespace with only `lo` up, when
+/// this process is root and `unshare` and `ip` exist, and asserts it passed there.
+/// Returns false when the caller should run the test itself (not root, no tools, the
+/// sandbox refuses namespaces, or this already is the re-run).
+fn passed_in_own_netns(name: &str) -> bool {
+    if std::env::var_os(NETNS_ENV).is_some() || !is_root() || !have("unshare") || !have("ip") {
+        return false;
+    }
+    let me = std::env::current_exe().expect("test binary path");
+    let status = Command::new("unshare")
+        .arg("-n")
+        .arg("sh")
+        .arg("-c")
+        .arg("ip link set lo up && exec \"$0\" \"$@\"")
+        .arg(&me)
+        .args(["--exact", name, "--nocapture", "--test-threads=1"])
+        .env(NETNS_ENV, "1")
+        .status()
+        .expect("running unshare");
+    // A sandbox may refuse new namespaces even to root (unshare exits 1 before the test
+    // starts); the test then runs on the host loopback instead.
+    if status.code() == Some(1) && !namespace_works() {
+        eprintln!("unshare -n is refused here; running on the host loopback");
+        return false;
+    }
+    assert!(status.success(), "{name} failed in its network namespace");
+    true
+}
+
 #[test]
 fn node_follows_in_closed_loop_and_stops_when_inputs_go_stale() {
-    if std::env::var_os(NETNS_ENV).is_none() && is_root() && have("unshare") && have("ip") {
-        let me = std::env::current_exe().expect("test binary path");
-        let status = Command::new("unshare")
-            .arg("-n")
-            .arg("sh")
-            .arg("-c")
-            .arg("ip link set lo up && exec \"$0\" \"$@\"")
-            .arg(&me)
-            .args([
-                "--exact",
-                "node_follows_in_closed_loop_and_stops_when_inputs_go_stale",
-                "--nocapture",
-                "--test-threads=1",
-            ])
-            .env(NETNS_ENV, "1")
-            .status()
-            .expect("running unshare");
-        // A sandbox may refuse new namespaces even to root (exit 1 before the test
-        // starts); the test then runs on the host loopback instead.
-        if status.code() != Some(1) || namespace_works() {
-            assert!(status.success(), "the test in its network namespace failed");
-            return;
-        }
-        eprintln!("unshare -n is refused here; running on the host loopback");
+    if !passed_in_own_netns("node_follows_in_closed_loop_and_stops_when_inputs_go_stale") {
+        closed_loop();
     }
-    closed_loop();
 }
 
 /// Whether `unshare -n` works at all (tells a refused namespace from a failed test).
@@ -130,11 +145,11 @@ fn namespace_works() -> bool {
 fn closed_loop() {
     let exe = env!("CARGO_BIN_EXE_footsteps");
     let root = repo_root();
-    let domain = domain_id().to_string();
+    let domain = domain_id(0).to_string();
     let mut children = Children(Vec::new());
 
     // The test's own /cmd_vel subscriber, on the same loopback-only participant code.
-    let mut probe = loopback_node(domain_id(), "node_test_probe").expect("test participant");
+    let mut probe = loopback_node(domain_id(0), "node_test_probe").expect("test participant");
     let cmd = subscribe::<TwistMsg>(&mut probe, "/cmd_vel", reliable_qos()).expect("subscribe");
 
     let node = Command::new(exe)
@@ -245,4 +260,156 @@ fn closed_loop() {
     assert!(stats["scans"].as_u64() > Some(250), "{stats}");
     assert!(stats["detection_arrays"].as_u64() > Some(150), "{stats}");
     assert!(stats["commands"].as_u64() > Some(500), "{stats}");
+}
+
+#[test]
+fn node_skips_wrong_types_bad_values_and_mismatched_images() {
+    if !passed_in_own_netns("node_skips_wrong_types_bad_values_and_mismatched_images") {
+        bad_input();
+    }
+}
+
+/// Spins `node` until `done` holds or `limit` passes, calling `publish` every 20 ms.
+fn spin_until(
+    node: &mut FootstepsNode,
+    limit: Duration,
+    mut publish: impl FnMut(),
+    done: impl Fn(&FootstepsNode) -> bool,
+) -> bool {
+    let start = Instant::now();
+    let mut last = None::<Instant>;
+    while start.elapsed() < limit {
+        if last.is_none_or(|t| t.elapsed() >= Duration::from_millis(20)) {
+            publish();
+            last = Some(Instant::now());
+        }
+        node.spin_once(Instant::now());
+        if done(node) {
+            return true;
+        }
+        std::thread::sleep(Duration::from_millis(2));
+    }
+    false
+}
+
+/// The node in this process, a peer that publishes broken messages: every one is
+/// counted and skipped, none reaches the follower, nothing panics, and the node keeps
+/// commanding zero because no valid scan or odometry ever arrived.
+fn bad_input() {
+    let domain = domain_id(1);
+    let params = FollowerParams {
+        recognition: Recognition::Geometric,
+        ..FollowerParams::default()
+    };
+    let follower = Follower::new(params, Pose2::IDENTITY, None, None).expect("follower");
+    let node_params = NodeParams {
+        domain_id: domain,
+        node_name: "footsteps_bad_input".into(),
+        subscribe_images: true,
+        stale_after_s: 0.2,
+        ..NodeParams::default()
+    };
+    let mut node = FootstepsNode::new(node_params, follower).expect("node");
+    let mut peer = loopback_node(domain, "bad_input_peer").expect("peer");
+    let qos = sensor_qos();
+    let cmd = subscribe::<TwistMsg>(&mut peer, "/cmd_vel", reliable_qos()).expect("probe");
+
+    // 1. A std_msgs/String published under LaserScan's type name: undecodable.
+    let scan_topic = peer
+        .create_topic(
+            &Name::parse("/scan").expect("name"),
+            type_name("sensor_msgs/msg/LaserScan"),
+            &qos,
+        )
+        .expect("topic");
+    let wrong = peer
+        .create_publisher::<StringMsg>(&scan_topic, Some(qos.clone()))
+        .expect("publisher");
+    let rejected_before = node.stats().rejected;
+    let got = spin_until(
+        &mut node,
+        Duration::from_secs(20),
+        || {
+            let _ = wrong.publish(StringMsg { data: "x".into() });
+        },
+        |n| n.stats().rejected > rejected_before + 2,
+    );
+    assert!(
+        got,
+        "undecodable scans were not counted: {:?}",
+        node.stats()
+    );
+
+    // 2. Odometry with a NaN position: decodes, the converter refuses it.
+    let odom = advertise::<OdometryMsg>(&mut peer, "/odom", qos.clone()).expect("odom");
+    let mut bad_odom = OdometryMsg::from_core(
+        &Odometry::new(Timestamp::from_nanos(1), Pose2::IDENTITY, Twist::ZERO),
+        "odom",
+        "base_link",
+    );
+    bad_odom.pose.pose.position.x = f64::NAN;
+    let rejected_before = node.stats().rejected;
+    let got = spin_until(
+        &mut node,
+        Duration::from_secs(20),
+        || {
+            let _ = odom.publish(bad_odom.clone());
+        },
+        |n| n.stats().rejected > rejected_before + 2,
+    );
+    assert!(got, "NaN odometry was not counted: {:?}", node.stats());
+
+    // 3. A colour image wider than its CameraInfo says: the frame is refused.
+    let info =
+        advertise::<CameraInfo>(&mut peer, "/camera/color/camera_info", qos.clone()).expect("info");
+    let rgb = advertise::<Image>(&mut peer, "/camera/color/image_raw", qos.clone()).expect("rgb");
+    let depth = advertise::<Image>(&mut peer, "/camera/aligned_depth_to_color/image_raw", qos)
+        .expect("depth");
+    let k = CameraIntrinsics {
+        width_px: 8,
+        height_px: 6,
+        fx: 5.0,
+        fy: 5.0,
+        cx: 4.0,
+        cy: 3.0,
+    };
+    let depth_image = DepthImage {
+        width_px: 8,
+        height_px: 6,
+        depth_m: vec![2.0; 48],
+    };
+    let mut stamp = 0;
+    let rejected_before = node.stats().rejected;
+    let got = spin_until(
+        &mut node,
+        Duration::from_secs(20),
+        || {
+            stamp += 50_000_000;
+            let t = Timestamp::from_nanos(stamp);
+            let _ = info.publish(CameraInfo::from_intrinsics(t, "cam", &k));
+            let _ = depth.publish(Image::from_depth(t, "cam", &depth_image));
+            let _ = rgb.publish(Image::from_rgb(t, "cam", &RgbImage::new(10, 6)));
+        },
+        |n| n.stats().rejected > rejected_before + 2,
+    );
+    assert!(
+        got,
+        "mismatched images were not counted: {:?}",
+        node.stats()
+    );
+
+    let stats = node.stats().clone();
+    eprintln!("node counters: {stats:?}");
+    assert_eq!(stats.scans, 0, "{stats:?}");
+    assert_eq!(stats.odometry, 0, "{stats:?}");
+    assert_eq!(stats.camera_frames, 0, "{stats:?}");
+    assert_eq!(stats.commands, 0, "{stats:?}");
+    assert!(stats.stale_zeros > 0, "{stats:?}");
+    // The peer only ever heard zero.
+    let mut heard = 0;
+    while let Ok(Some((t, _))) = cmd.take() {
+        assert_eq!((t.linear.x, t.angular.z), (0.0, 0.0));
+        heard += 1;
+    }
+    assert!(heard > 0, "no /cmd_vel reached the peer");
 }
