@@ -21,6 +21,10 @@ pub const EMBEDDER_REFERENCE_FILE: &str = "mobilenetv2_features.reference.json";
 pub const FETCH_COMMAND: &str = "scripts/fetch-models.sh";
 /// Environment variable that overrides the models folder.
 pub const MODELS_ENV: &str = "FOOTSTEPS_MODELS";
+/// Environment variable that, set to anything but `0` or empty, stops [`ensure_models`]
+/// from running the fetch script (offline machines, tests): a missing file is then
+/// reported as [`ModelError::Missing`] at once.
+pub const NO_FETCH_ENV: &str = "FOOTSTEPS_NO_FETCH";
 
 /// Errors of locating, fetching and loading a model file.
 #[derive(Debug, thiserror::Error)]
@@ -106,13 +110,23 @@ pub fn model_path(file: &str) -> Result<PathBuf, ModelError> {
 /// against other processes).
 static FETCH_LOCK: Mutex<()> = Mutex::new(());
 
-/// Makes sure every model file is present, running the fetch script when one is missing;
-/// returns the models folder.
+/// Whether [`NO_FETCH_ENV`] forbids running the fetch script.
+fn fetch_forbidden() -> bool {
+    std::env::var_os(NO_FETCH_ENV).is_some_and(|v| !v.is_empty() && v != "0")
+}
+
+/// Makes sure every model file is present, running the fetch script when one is missing
+/// (unless [`NO_FETCH_ENV`] is set); returns the models folder.
 pub fn ensure_models() -> Result<PathBuf, ModelError> {
     let files = [DETECTOR_FILE, EMBEDDER_FILE, EMBEDDER_REFERENCE_FILE];
     let all_present = || files.iter().all(|f| models_dir().join(f).is_file());
     if all_present() {
         return Ok(models_dir());
+    }
+    if fetch_forbidden() {
+        for f in files {
+            model_path(f)?;
+        }
     }
     // A poisoned lock only means another thread panicked while fetching; the files on disk
     // are checked again below, so carrying on is safe.
