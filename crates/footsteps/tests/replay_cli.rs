@@ -357,3 +357,108 @@ fn mcap_bags_replay_and_bad_ones_are_clear_errors() {
         "{err}"
     );
 }
+
+/// The whole real bag, when the shared data set is next to the repository (it is not
+/// committed: 3.2 MB zipped); the test prints a note and passes without it.
+fn real_bag() -> Option<PathBuf> {
+    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("../../../shared/data/laser/general_tracking_moving_1.bag.zip");
+    let usable = path.exists()
+        && Command::new("unzip")
+            .arg("-v")
+            .output()
+            .is_ok_and(|o| o.status.success());
+    if !usable {
+        eprintln!(
+            "{} (or unzip) missing: skipping the real-bag replay",
+            path.display()
+        );
+    }
+    usable.then_some(path)
+}
+
+#[test]
+fn after_a_loss_the_follower_reacquires_only_by_the_front_rule() {
+    let Some(bag) = real_bag() else { return };
+    let csv = temp("real_follower.csv");
+    let report = replay_json(&[
+        bag.to_str().unwrap(),
+        "--json",
+        "--estimates",
+        csv.to_str().unwrap(),
+    ]);
+    assert_eq!(report["scans"], 873);
+    let losses = report["losses"].as_u64().unwrap();
+    assert!(losses >= 2, "{losses} losses");
+    let events: Vec<(f64, String)> = report["events"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|e| {
+            (
+                e["t_s"].as_f64().unwrap(),
+                e["event"].as_str().unwrap().to_owned(),
+            )
+        })
+        .collect();
+    let again: Vec<f64> = events
+        .iter()
+        .filter(|(_, e)| e == "bootstrap again after the loss")
+        .map(|(t, _)| *t)
+        .collect();
+    assert_eq!(
+        again.len() as u64,
+        losses,
+        "every loss restarts the bootstrap"
+    );
+    let starts: Vec<f64> = events
+        .iter()
+        .filter(|(_, e)| e.starts_with("fusion bootstrap ->"))
+        .map(|(t, _)| *t)
+        .collect();
+    let rows: Vec<(f64, Option<(f64, f64)>)> = std::fs::read_to_string(&csv)
+        .unwrap()
+        .lines()
+        .skip(1)
+        .map(|l| {
+            let f: Vec<&str> = l.split(',').collect();
+            let t: f64 = f[0].parse().unwrap();
+            let p = (f[3] == "1").then(|| (f[1].parse().unwrap(), f[2].parse().unwrap()));
+            (t, p)
+        })
+        .collect();
+    // The laser's mount on the robot, from the bag's /tf (x, y, yaw).
+    let (mx, my, myaw) = (0.850326_f64, 0.235214_f64, 0.734808_f64);
+    let in_robot = |(x, y): (f64, f64)| {
+        (
+            mx + myaw.cos() * x - myaw.sin() * y,
+            my + myaw.sin() * x + myaw.cos() * y,
+        )
+    };
+    for &lost_at in &again {
+        // Nothing is tracked from the loss until the next bootstrap completes: the track
+        // never jumps to whoever is nearest.
+        let next_start = starts.iter().copied().find(|&t| t > lost_at);
+        let until = next_start.unwrap_or(f64::INFINITY);
+        let jumped = rows
+            .iter()
+            .filter(|(t, p)| *t > lost_at + 1e-6 && *t < until - 1e-6 && p.is_some())
+            .count();
+        assert_eq!(
+            jumped, 0,
+            "tracked between the loss at {lost_at} s and {until} s"
+        );
+        // A re-acquisition elects the person in front of the robot.
+        if let Some(start) = next_start
+            && let Some((_, Some(p))) = rows.iter().find(|(t, p)| *t >= start - 1e-6 && p.is_some())
+        {
+            let (x, y) = in_robot(*p);
+            let range = x.hypot(y);
+            let bearing = y.atan2(x).to_degrees();
+            assert!(
+                x > 0.0 && range < 2.5 && bearing.abs() < 40.0,
+                "re-acquired at {start} s on ({x:.2}, {y:.2}) m in the robot frame"
+            );
+        }
+    }
+}
