@@ -2,25 +2,26 @@
 //! Drives a stored path (footsteps-path's JSON format) from its start without a leader,
 //! under the same safety supervisor as following, and prints a JSON summary.
 //!
-//! With `--teach`, the path is first recorded: the robot follows the scenario's leader on a
-//! clothoid spline through the leader's true walking poses, and the path is saved to
-//! PATH_FILE; then it is repeated with the leader gone.
+//! With `--teach`, the path is first taught by walking: the whole pipeline (LIDAR and map
+//! localisation, fusion, filter, LOESS and clothoid spline, controller) follows the
+//! scenario's leader, the path it reconstructed from its own leader estimates is saved to
+//! PATH_FILE, and then it is repeated with the leader gone.
 
 use anyhow::{Context, bail};
+use footsteps::follower::{Follower, FollowerOutput};
+use footsteps::run::{PipelineObserver, RunOptions, run_pipeline_observed};
 use footsteps_control::{
     ControlInput, DriveMode, Event, FrenetPath, FrenetState, MotionState, StartTolerance,
     Supervisor, SupervisorParams, check_start,
 };
 use footsteps_core::{Frame, Message, Point2, Pose2, Timestamp, Twist};
-use footsteps_path::{ClothoidPath, PathFile, PathMetadata, SplineEnds, SplineParams, fit_spline};
+use footsteps_path::{ClothoidPath, PathFile, PathMetadata};
 use footsteps_sim::{Scenario, SimEvent, Simulator};
 use serde::Serialize;
 use std::path::PathBuf;
 
 /// Control runs every this many physics ticks (2 × 10 ms: 50 Hz).
 const TICKS_PER_CONTROL: u64 = 2;
-/// Spacing (m) of the leader waypoints when teaching.
-const TEACH_SPACING_M: f64 = 0.2;
 
 /// Arguments of `footsteps repeat`.
 #[derive(Debug, clap::Args)]
@@ -72,6 +73,25 @@ pub struct RepeatSummary {
     pub collisions: usize,
     /// The supervisor's events.
     pub events: Vec<Event>,
+    /// The teaching run, with `--teach`.
+    pub taught: Option<TeachSummary>,
+}
+
+/// How the teaching run (the pipeline following the leader) went.
+#[derive(Debug, Clone, Serialize)]
+pub struct TeachSummary {
+    /// RMS distance from the robot to the leader's true footsteps while teaching (m).
+    pub error_rms_m: f64,
+    /// 95th percentile of that distance (m).
+    pub error_p95_m: f64,
+    /// Maximum of that distance (m).
+    pub error_max_m: f64,
+    /// Switches of the leader estimate to a pedestrian.
+    pub identity_switches: usize,
+    /// Collisions while teaching.
+    pub collisions: usize,
+    /// Length of the taught path (m).
+    pub path_length_m: f64,
 }
 
 /// Runs `footsteps repeat`.
@@ -87,11 +107,11 @@ pub fn run(args: RepeatArgs) -> anyhow::Result<()> {
 /// Teaches (optionally) and repeats, returning the summary.
 pub fn repeat(args: &RepeatArgs) -> anyhow::Result<RepeatSummary> {
     let mut scenario = Scenario::load(&args.scenario)?;
-    // The controller uses neither the camera nor the appearance crops.
-    scenario.sensors.camera.enabled = false;
     let seed = args.seed.unwrap_or(scenario.seed);
+    let mut taught = None;
     if args.teach {
-        let path = teach(&scenario, seed)?;
+        let (path, summary) = teach(&scenario, seed)?;
+        taught = Some(summary);
         let metadata = PathMetadata {
             frame: Frame::World,
             recorded_at: Timestamp::ZERO,
@@ -101,6 +121,8 @@ pub fn repeat(args: &RepeatArgs) -> anyhow::Result<RepeatSummary> {
             .save(&args.path_file)
             .with_context(|| format!("saving the taught path to {}", args.path_file.display()))?;
     }
+    // Repeating uses neither the camera nor the appearance crops.
+    scenario.sensors.camera.enabled = false;
     let file = PathFile::load(&args.path_file)?;
     let path = file.path;
     if args.place_at_start {
@@ -181,55 +203,50 @@ pub fn repeat(args: &RepeatArgs) -> anyhow::Result<RepeatSummary> {
             .distance(pose.position()),
         collisions,
         events,
+        taught,
     })
 }
 
-/// Follows the scenario's leader on a spline through its true walking poses and returns
-/// the path at the end of the run.
-fn teach(scenario: &Scenario, seed: u64) -> anyhow::Result<ClothoidPath> {
-    let mut sim = Simulator::new(scenario, seed)?;
-    let robot_from_lidar = sim.mounts().robot_from_lidar;
-    let mut sup = Supervisor::new(SupervisorParams::default(), DriveMode::Follow)?;
-    let mut waypoints: Vec<Point2> = Vec::new();
-    let mut path: Option<ClothoidPath> = None;
-    let mut command = Twist::ZERO;
-    let mut scan: Option<Vec<Point2>> = None;
-    let mut tick = 0u64;
-    while !sim.is_finished() {
-        let out = sim.step(command);
-        tick += 1;
-        for message in &out.messages {
-            if let Message::Scan(s) = message {
-                scan = Some(
-                    s.valid_points()
-                        .map(|(_, p)| robot_from_lidar * p)
-                        .collect(),
-                );
-            }
-        }
-        let leader = out.truth.leader.pose;
-        if waypoints
-            .last()
-            .is_none_or(|q| q.distance(leader.position()) >= TEACH_SPACING_M)
+/// Keeps the follower's latest reconstructed path while the teaching run goes on.
+#[derive(Default)]
+struct PathKeeper {
+    path: Option<ClothoidPath>,
+}
+
+impl PipelineObserver for PathKeeper {
+    fn follower(&mut self, message: &Message, follower: &Follower, _output: &FollowerOutput) {
+        // The path only changes when a scan updates the leader.
+        if matches!(message, Message::Scan(_))
+            && let Some(path) = follower.path()
         {
-            waypoints.push(leader.position());
-            if waypoints.len() >= 2 {
-                // The first chord gives the start heading: the leader may face the robot
-                // during the bootstrap.
-                let ends = SplineEnds::Clamped {
-                    theta_start: None,
-                    theta_end: Some(leader.theta),
-                };
-                path = Some(fit_spline(&waypoints, ends, &SplineParams::default())?.path);
-            }
+            self.path = Some(path.clone());
         }
-        if tick % TICKS_PER_CONTROL != 0 {
-            continue;
-        }
-        let new_scan = scan.take();
-        let mut input = ControlInput::new(out.stamp, out.truth.robot, path.as_ref());
-        input.scan_in_robot = new_scan.as_deref();
-        command = sup.step(&input).0;
     }
-    path.context("the leader never walked: no path was recorded")
+}
+
+/// Teaches by walking: the whole pipeline follows the scenario's leader (geometric
+/// recognition, map localisation) and the path it reconstructed from its own leader
+/// estimates is returned, with the teaching run's report.
+fn teach(scenario: &Scenario, seed: u64) -> anyhow::Result<(ClothoidPath, TeachSummary)> {
+    let options = RunOptions {
+        seed,
+        keep_traces: false,
+        ..RunOptions::default()
+    };
+    let mut keeper = PathKeeper::default();
+    let run = run_pipeline_observed(scenario, &options, None, |_| {}, &mut keeper)
+        .context("the teaching run failed")?;
+    let path = keeper
+        .path
+        .context("the follower never reconstructed a path: the leader was not followed")?;
+    let report = run.report;
+    let summary = TeachSummary {
+        error_rms_m: report.error_rms_m,
+        error_p95_m: report.error_p95_m,
+        error_max_m: report.error_max_m,
+        identity_switches: report.identity_switches,
+        collisions: report.collisions,
+        path_length_m: FrenetPath::length(&path),
+    };
+    Ok((path, summary))
 }
