@@ -25,15 +25,15 @@ use std::time::{Duration, Instant};
 
 use footsteps::follower::{Follower, FollowerParams, Recognition};
 use footsteps::node::{
-    FootstepsNode, NodeParams, advertise, loopback_node, reliable_qos, sensor_qos, subscribe,
-    type_name,
+    FootstepsNode, NodeParams, advertise, loopback_context, loopback_node, reliable_qos,
+    sensor_qos, subscribe, type_name,
 };
 use footsteps_core::{CameraIntrinsics, DepthImage, Odometry, Pose2, RgbImage, Timestamp, Twist};
 use footsteps_io::ros2::msgs::geometry_msgs::Twist as TwistMsg;
 use footsteps_io::ros2::msgs::nav_msgs::Odometry as OdometryMsg;
 use footsteps_io::ros2::msgs::sensor_msgs::{CameraInfo, Image};
 use footsteps_io::ros2::msgs::std_msgs::StringMsg;
-use ros2_client::Name;
+use ros2_client::{Name, NodeName, NodeOptions};
 
 /// Set in the re-run inside the network namespace.
 const NETNS_ENV: &str = "FOOTSTEPS_NODE_TEST_IN_NETNS";
@@ -149,7 +149,13 @@ fn closed_loop() {
     let mut children = Children(Vec::new());
 
     // The test's own /cmd_vel subscriber, on the same loopback-only participant code.
-    let mut probe = loopback_node(domain_id(0), "node_test_probe").expect("test participant");
+    let probe_context = loopback_context(domain_id(0)).expect("test participant");
+    let mut probe = probe_context
+        .new_node(
+            NodeName::new("/", "node_test_probe").expect("name"),
+            NodeOptions::new().enable_rosout(false),
+        )
+        .expect("test node");
     let cmd = subscribe::<TwistMsg>(&mut probe, "/cmd_vel", reliable_qos()).expect("subscribe");
 
     let node = Command::new(exe)
@@ -206,6 +212,41 @@ fn closed_loop() {
     assert_eq!(report["collisions"], 0, "{report}");
     assert_eq!(report["moved_along_path"], true, "{report}");
     assert!(f("nonzero_commands") > 100.0, "{report}");
+
+    // What the node and the player announced in discovery: every locator of every
+    // writer of theirs is on the loopback interface, and none is multicast.
+    let writers: Vec<_> = probe_context
+        .domain_participant()
+        .discovered_writers()
+        .into_iter()
+        .filter(|w| w.publication_topic_data.topic_name.starts_with("rt/"))
+        .collect();
+    let topics: Vec<&str> = writers
+        .iter()
+        .map(|w| w.publication_topic_data.topic_name.as_str())
+        .collect();
+    for topic in ["rt/cmd_vel", "rt/footsteps/leader", "rt/scan", "rt/odom"] {
+        assert!(
+            topics.contains(&topic),
+            "{topic} not discovered: {topics:?}"
+        );
+    }
+    for w in &writers {
+        let proxy = &w.writer_proxy;
+        assert!(proxy.multicast_locator_list.is_empty(), "{proxy:?}");
+        assert!(!proxy.unicast_locator_list.is_empty(), "{proxy:?}");
+        for locator in &proxy.unicast_locator_list {
+            // RustDDS does not export its locator type; its Debug form names the address.
+            let text = format!("{locator:?}");
+            let on_loopback = text.starts_with("UdpV4(127.") || text.starts_with("UdpV6([::1]");
+            assert!(
+                on_loopback,
+                "{} announces {locator:?}",
+                w.publication_topic_data.topic_name
+            );
+        }
+    }
+    eprintln!("{} writers, all on loopback: {topics:?}", writers.len());
 
     // While the player lingers the robot is still driving: the probe sees motion.
     let mut moving = false;
