@@ -276,3 +276,53 @@ fn fuzz_regression_header_string_longer_than_the_file_is_an_error() {
         "{err}"
     );
 }
+
+#[test]
+fn an_image_that_disagrees_with_its_camera_info_is_an_error_in_the_sync() {
+    use footsteps_core::{CameraIntrinsics, DepthImage, RgbImage};
+    use footsteps_io::mcap_log::{CameraSync, Ros2Topics};
+    use footsteps_io::ros2::msgs::sensor_msgs::{CameraInfo, Image};
+    let path = temp("size_mismatch.mcap");
+    let mut w = McapWriter::create(&path).unwrap();
+    let t = Timestamp::from_nanos(2_000_000_000);
+    let cam = "camera_optical";
+    let info = CameraInfo::from_intrinsics(t, cam, &CameraIntrinsics::from_hfov(16, 6, 1.2));
+    w.write("/camera/color/camera_info", t, &info).unwrap();
+    w.write(
+        "/camera/color/image_raw",
+        t,
+        &Image::from_rgb(t, cam, &RgbImage::new(8, 6)),
+    )
+    .unwrap();
+    let depth = DepthImage {
+        width_px: 8,
+        height_px: 6,
+        depth_m: vec![1.5; 48],
+    };
+    w.write(
+        "/camera/aligned_depth_to_color/image_raw",
+        t,
+        &Image::from_depth(t, cam, &depth),
+    )
+    .unwrap();
+    w.finish().unwrap();
+    let r = McapReader::open(&path).unwrap();
+    let topics = Ros2Topics {
+        scan: None,
+        odom: None,
+        ..Ros2Topics::default()
+    };
+    let mut sync = CameraSync::new(&topics, 0.02);
+    let mut errors = Vec::new();
+    for record in r.sensor_messages(&topics).unwrap() {
+        if let Err(e) = sync.push(&record.unwrap()) {
+            errors.push(e.to_string());
+        }
+    }
+    assert_eq!(errors.len(), 1, "{errors:?}");
+    assert!(
+        errors[0].contains("8x6") && errors[0].contains("16x6"),
+        "{}",
+        errors[0]
+    );
+}

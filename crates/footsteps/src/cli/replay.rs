@@ -1119,3 +1119,71 @@ fn write_estimates(path: &Path, results: &[ScanResult]) -> anyhow::Result<()> {
         .with_context(|| format!("writing {}", path.display()))?;
     Ok(())
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use footsteps::follower::box_to_lidar;
+
+    #[test]
+    fn the_virtual_box_carries_the_follower_back_to_the_elected_point() {
+        let params = FollowerParams::default();
+        for target in [
+            Point2::new(1.5, 0.0),
+            Point2::new(1.0, -0.9),
+            Point2::new(0.6, 1.2),
+            Point2::new(3.0, 0.4),
+        ] {
+            let people = virtual_person(Timestamp::from_nanos(5), target, &params)
+                .expect("a point in front is in view");
+            let o = &people.observations[0];
+            let back = box_to_lidar(
+                &o.bbox,
+                o.depth_m.expect("a depth") + params.depth_to_body_centre_m,
+                &people.intrinsics,
+                &params.mounting.lidar_from_camera,
+            )
+            .expect("a usable box");
+            assert!(back.distance(target) < 1e-9, "{target:?} -> {back:?}");
+        }
+        // Behind the LIDAR nothing is seen.
+        assert!(virtual_person(Timestamp::ZERO, Point2::new(-1.0, 0.0), &params).is_none());
+    }
+
+    #[test]
+    fn the_front_rule_takes_the_nearest_person_inside_the_cone_only() {
+        let mount = Pose2::new(0.85, 0.24, 0.73);
+        let in_lidar = |x: f64, y: f64| mount.inverse() * Point2::new(x, y);
+        let near_side = in_lidar(0.5, 1.0); // 63° left: outside the cone
+        let front = in_lidar(1.6, 0.3);
+        let far_front = in_lidar(1.9, -0.2);
+        let behind = in_lidar(-0.5, 0.0);
+        let chosen = front_candidate(&[near_side, far_front, behind, front], mount).unwrap();
+        assert!(chosen.distance(front) < 1e-12);
+        assert!(front_candidate(&[near_side, behind], mount).is_none());
+        assert!(
+            front_candidate(&[in_lidar(2.5, 0.0)], mount).is_none(),
+            "beyond 2 m"
+        );
+    }
+
+    #[test]
+    fn start_on_truth_follows_the_annotation_then_hands_over_to_the_front_rule() {
+        let mut election = Election {
+            truth_target: None,
+            waiting_for_truth: true,
+        };
+        let candidates = [Point2::new(1.0, 0.0), Point2::new(3.0, 1.0)];
+        assert_eq!(election.target(&candidates, Pose2::IDENTITY), None);
+        election.truth_target = Some(Point2::new(2.9, 1.1));
+        assert_eq!(
+            election.target(&candidates, Pose2::IDENTITY),
+            Some(Point2::new(3.0, 1.0))
+        );
+        election.started();
+        assert_eq!(
+            election.target(&candidates, Pose2::IDENTITY),
+            Some(Point2::new(1.0, 0.0))
+        );
+    }
+}

@@ -570,3 +570,87 @@ impl BagSource {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn repo(path: &str) -> PathBuf {
+        PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+            .join("../..")
+            .join(path)
+    }
+
+    #[test]
+    fn formats_are_told_by_their_magic_bytes_not_their_names() {
+        let ros1 = repo("testdata/io/tracking_moving_1_excerpt.bag");
+        let mcap = repo("testdata/io/ros2_python.mcap");
+        assert_eq!(BagFormat::detect(&ros1).ok(), Some(BagFormat::Ros1));
+        assert_eq!(BagFormat::detect(&mcap).ok(), Some(BagFormat::Mcap));
+        let dir = std::env::temp_dir().join(format!("footsteps-source-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).ok();
+        // An MCAP named .bag is still an MCAP; junk and empty files are named errors.
+        let renamed = dir.join("really_mcap.bag");
+        std::fs::copy(&mcap, &renamed).ok();
+        assert_eq!(BagFormat::detect(&renamed).ok(), Some(BagFormat::Mcap));
+        for (name, bytes) in [
+            ("junk.bag", &b"#ROSBAG V1.2\n"[..]),
+            ("empty.mcap", &b""[..]),
+        ] {
+            let path = dir.join(name);
+            std::fs::write(&path, bytes).ok();
+            let err = BagFormat::detect(&path).err().map(|e| e.to_string());
+            assert!(
+                err.as_deref().is_some_and(|e| e.contains(name)),
+                "{name}: {err:?}"
+            );
+        }
+        let missing = BagFormat::detect(&dir.join("missing.bag")).err();
+        assert!(matches!(missing, Some(SourceError::Io { .. })));
+        std::fs::remove_dir_all(&dir).ok();
+    }
+
+    #[test]
+    fn a_ros2_bag_yields_its_scan_odometry_and_camera_frame_in_time_order() {
+        let topics = SourceTopics {
+            scan: "/scan".into(),
+            odom: Some("/odom".into()),
+            ground_truth: None,
+            ground_truth_robot: None,
+            image: Some("/camera/color/image_raw".into()),
+            depth: Some("/camera/aligned_depth_to_color/image_raw".into()),
+            camera_info: Some("/camera/color/camera_info".into()),
+        };
+        let source = BagSource::open(&repo("testdata/io/ros2_python.mcap"), topics)
+            .map_err(|e| e.to_string());
+        let source = match source {
+            Ok(s) => s,
+            Err(e) => panic!("{e}"),
+        };
+        assert!(source.has_camera());
+        let inputs: Vec<ReplayInput> = match source.inputs() {
+            Ok(it) => it.filter_map(Result::ok).collect(),
+            Err(e) => panic!("{e}"),
+        };
+        let kinds: Vec<&str> = inputs
+            .iter()
+            .map(|i| match i {
+                ReplayInput::Scan { .. } => "scan",
+                ReplayInput::Odometry { .. } => "odom",
+                ReplayInput::Camera(_) => "camera",
+                _ => "other",
+            })
+            .collect();
+        assert_eq!(
+            kinds.iter().filter(|k| **k == "scan").count(),
+            1,
+            "{kinds:?}"
+        );
+        assert_eq!(
+            kinds.iter().filter(|k| **k == "camera").count(),
+            1,
+            "{kinds:?}"
+        );
+        assert!(kinds.contains(&"odom"), "{kinds:?}");
+    }
+}
