@@ -3,10 +3,13 @@
 //! `footsteps node --no-cnn` runs as one child process and `footsteps node-player` as
 //! another: the player simulates the hallway run, publishes its scans, odometry and
 //! camera boxes over DDS, and drives the simulated robot with the node's `/cmd_vel`. The
-//! test itself subscribes `/cmd_vel` too. It asserts that the robot followed the leader's
-//! footsteps, that killing the player (every sensor at once) makes the node command zero
-//! within 0.5 s and keep it there, and that SIGTERM stops the node cleanly with a final
-//! zero.
+//! test itself subscribes `/cmd_vel` too. It asserts, once with the node dead-reckoning
+//! and once localised on a `map_server` map of the hallway, that the robot followed the
+//! leader's footsteps, that every DDS writer announced only loopback locators, that
+//! killing the player (every sensor at once) makes the node command zero within 0.5 s
+//! and keep it there, and that SIGTERM stops the node cleanly with a final zero. A third test feeds the node broken messages (a wrong type on `/scan`, NaN
+//! odometry, an image that disagrees with its `CameraInfo`) and checks each is counted and
+//! skipped while the robot is held at zero.
 //!
 //! Isolation: when the test runs as root and `unshare` and `ip` exist, it re-runs itself
 //! inside a fresh network namespace whose only interface is `lo`, so even a bug in the
@@ -33,6 +36,7 @@ use footsteps_io::ros2::msgs::geometry_msgs::Twist as TwistMsg;
 use footsteps_io::ros2::msgs::nav_msgs::Odometry as OdometryMsg;
 use footsteps_io::ros2::msgs::sensor_msgs::{CameraInfo, Image};
 use footsteps_io::ros2::msgs::std_msgs::StringMsg;
+use footsteps_sim::{Scenario, write_ros_map};
 use ros2_client::{Name, NodeName, NodeOptions};
 
 /// Set in the re-run inside the network namespace.
@@ -130,7 +134,21 @@ fn passed_in_own_netns(name: &str) -> bool {
 #[test]
 fn node_follows_in_closed_loop_and_stops_when_inputs_go_stale() {
     if !passed_in_own_netns("node_follows_in_closed_loop_and_stops_when_inputs_go_stale") {
-        closed_loop();
+        closed_loop(0, None);
+    }
+}
+
+#[test]
+fn node_localised_on_a_ros_map_follows_in_closed_loop() {
+    if !passed_in_own_netns("node_localised_on_a_ros_map_follows_in_closed_loop") {
+        // The hallway's walls as a map_server map, as a robot's saved SLAM map would be.
+        let scenario =
+            Scenario::load(&repo_root().join("scenarios/hallway.toml")).expect("scenario");
+        let grid = scenario.map.to_occupancy_grid(0.05, 1.0).expect("grid");
+        let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("node_loopback_map");
+        std::fs::create_dir_all(&dir).expect("map dir");
+        write_ros_map(&grid, &dir, "hallway").expect("writing the map");
+        closed_loop(2, Some(dir.join("hallway.yaml")));
     }
 }
 
@@ -142,14 +160,17 @@ fn namespace_works() -> bool {
         .is_ok_and(|s| s.success())
 }
 
-fn closed_loop() {
+/// Node and player in closed loop on test domain `k`; with `map`, the node localises
+/// against it (the robot starts at the map's origin).
+fn closed_loop(k: u16, map: Option<PathBuf>) {
     let exe = env!("CARGO_BIN_EXE_footsteps");
     let root = repo_root();
-    let domain = domain_id(0).to_string();
+    let domain = domain_id(k).to_string();
+    let tag = if map.is_some() { "map" } else { "odom" };
     let mut children = Children(Vec::new());
 
     // The test's own /cmd_vel subscriber, on the same loopback-only participant code.
-    let probe_context = loopback_context(domain_id(0)).expect("test participant");
+    let probe_context = loopback_context(domain_id(k)).expect("test participant");
     let mut probe = probe_context
         .new_node(
             NodeName::new("/", "node_test_probe").expect("name"),
@@ -158,14 +179,18 @@ fn closed_loop() {
         .expect("test node");
     let cmd = subscribe::<TwistMsg>(&mut probe, "/cmd_vel", reliable_qos()).expect("subscribe");
 
-    let node = Command::new(exe)
-        .args(["node", "--no-cnn", "--domain-id", &domain])
+    let mut node = Command::new(exe);
+    node.args(["node", "--no-cnn", "--domain-id", &domain]);
+    if let Some(map) = &map {
+        node.arg("--map").arg(map).args(["--initial-pose", "0,0,0"]);
+    }
+    let node = node
         // Stale after 0.3 s: zero reaches the robot within 0.5 s of the sensors'
         // death with room for a loaded machine's scheduling delays.
         .args(["--stale-after-s", "0.3"])
         .stdin(Stdio::null())
         .stdout(Stdio::piped())
-        .stderr(log_file("node_loopback_node.log"))
+        .stderr(log_file(&format!("node_loopback_node_{tag}.log")))
         .spawn()
         .expect("starting footsteps node");
     children.0.push(node);
@@ -180,7 +205,7 @@ fn closed_loop() {
         .args(["--duration", "16", "--linger", "30"])
         .stdin(Stdio::null())
         .stdout(Stdio::piped())
-        .stderr(log_file("node_loopback_player.log"))
+        .stderr(log_file(&format!("node_loopback_player_{tag}.log")))
         .spawn()
         .expect("starting footsteps node-player");
     children.0.push(player);
@@ -191,7 +216,7 @@ fn closed_loop() {
         .recv_timeout(Duration::from_secs(50))
         .expect("the player's report (see target/tmp/node_loopback_*.log)");
     let report: serde_json::Value = serde_json::from_str(&line).expect("JSON report");
-    eprintln!("player report: {report}");
+    eprintln!("player report ({tag}): {report}");
     let f = |key: &str| report[key].as_f64().unwrap_or(f64::NAN);
     let err = |key: &str| report["following_error"][key].as_f64().unwrap_or(f64::NAN);
 

@@ -1,7 +1,8 @@
 //! `footsteps node [--config config/robot.toml] [--domain-id N] [--scan-topic ..]
 //! [--odom-topic ..] [--image-topic ..] [--depth-topic ..] [--camera-info-topic ..]
-//! [--detections-topic ..] [--cmd-vel-topic ..] [--stale-after-s 0.5] [--no-cnn]`: the
-//! follower as a ROS 2 node on the loopback interface.
+//! [--detections-topic ..] [--cmd-vel-topic ..] [--map MAP.yaml --initial-pose x,y,yaw]
+//! [--stale-after-s 0.5] [--no-cnn]`: the follower as a ROS 2 node on the loopback
+//! interface.
 //!
 //! It runs until SIGINT or SIGTERM (or, with `--exit-on-stdin-close`, until its standard
 //! input closes), then publishes zero velocity and prints its counters as one JSON line.
@@ -49,9 +50,16 @@ pub struct NodeArgs {
     /// `geometry_msgs/Twist` output.
     #[arg(long, default_value = "/cmd_vel")]
     pub cmd_vel_topic: String,
-    /// Frame id of the world frame in the outputs.
-    #[arg(long, default_value = "odom")]
-    pub world_frame: String,
+    /// A ROS map_server map (YAML + PGM) to localise against; without one the pose is
+    /// dead-reckoned from odometry.
+    #[arg(long)]
+    pub map: Option<PathBuf>,
+    /// The robot's pose in the map at the start, `x,y,yaw` (m, m, rad).
+    #[arg(long, value_parser = parse_pose, default_value = "0,0,0", allow_hyphen_values = true)]
+    pub initial_pose: Pose2,
+    /// Frame id of the world frame in the outputs (default: `map` with `--map`, else `odom`).
+    #[arg(long)]
+    pub world_frame: Option<String>,
     /// Zero /cmd_vel when scan or odometry has been silent longer than this (s).
     #[arg(long, default_value_t = 0.5)]
     pub stale_after_s: f64,
@@ -64,6 +72,19 @@ pub struct NodeArgs {
     pub exit_on_stdin_close: bool,
 }
 
+/// Parses `x,y,yaw` (m, m, rad).
+fn parse_pose(text: &str) -> Result<Pose2, String> {
+    let values: Vec<f64> = text
+        .split(',')
+        .map(|v| v.trim().parse::<f64>())
+        .collect::<Result<_, _>>()
+        .map_err(|e| format!("`{text}`: {e}"))?;
+    match values[..] {
+        [x, y, yaw] if values.iter().all(|v| v.is_finite()) => Ok(Pose2::new(x, y, yaw)),
+        _ => Err(format!("`{text}` is not three finite numbers x,y,yaw")),
+    }
+}
+
 /// Runs `footsteps node`.
 pub fn run(args: NodeArgs) -> anyhow::Result<()> {
     let mut params = super::demo::load_params(args.config.as_deref())?;
@@ -73,7 +94,17 @@ pub fn run(args: NodeArgs) -> anyhow::Result<()> {
     } else {
         Some(super::demo::load_identifier(true)?)
     };
-    let follower = Follower::new(params, Pose2::IDENTITY, None, identifier)
+    let grid = match &args.map {
+        Some(path) => Some(
+            footsteps_sim::load_ros_map(path)
+                .with_context(|| format!("loading the map {}", path.display()))?,
+        ),
+        None => None,
+    };
+    let world_frame = args
+        .world_frame
+        .unwrap_or_else(|| if grid.is_some() { "map" } else { "odom" }.to_string());
+    let follower = Follower::new(params, args.initial_pose, grid.as_ref(), identifier)
         .context("building the follower")?;
     let node_params = NodeParams {
         domain_id: args.domain_id,
@@ -88,7 +119,7 @@ pub fn run(args: NodeArgs) -> anyhow::Result<()> {
             cmd_vel: args.cmd_vel_topic,
             ..TopicNames::default()
         },
-        world_frame: args.world_frame,
+        world_frame,
         stale_after_s: args.stale_after_s,
         subscribe_images: !args.no_cnn,
         ..NodeParams::default()
