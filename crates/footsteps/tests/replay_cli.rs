@@ -462,3 +462,58 @@ fn after_a_loss_the_follower_reacquires_only_by_the_front_rule() {
         }
     }
 }
+
+#[test]
+fn a_replay_records_itself_and_the_recording_replays_again() {
+    let bag = fixture();
+    let mcap = temp("excerpt_replay.mcap");
+    let first = replay_json(&[
+        bag.to_str().unwrap(),
+        "--json",
+        "--record",
+        mcap.to_str().unwrap(),
+    ]);
+    assert_eq!(first["recording"], mcap.to_str().unwrap());
+    let reader = footsteps_io::mcap_log::McapReader::open(&mcap).unwrap();
+    let count = |topic: &str| {
+        reader
+            .channels()
+            .iter()
+            .filter(|c| c.topic == topic)
+            .map(|c| c.message_count)
+            .sum::<u64>()
+    };
+    assert_eq!(count("/scan"), 41);
+    assert!(count("/odom") > 0);
+    assert_eq!(count("/footsteps/robot_pose"), 41);
+    assert_eq!(count("/cmd_vel"), count("/odom"));
+    assert!(count("/footsteps/state") >= 5);
+    // The recording is a bag itself: the same 41 scans replay through the Follower.
+    let again = replay_json(&[mcap.to_str().unwrap(), "--json"]);
+    assert_eq!(again["format"], "mcap");
+    assert_eq!(again["scans"], 41);
+    assert_eq!(
+        again["scored_scans"], 0,
+        "a replay recording carries no ground truth"
+    );
+}
+
+#[test]
+fn camera_frames_of_an_mcap_go_through_the_cnn() {
+    let models = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../models");
+    if !(models.join("frozen_inference_graph.pb").exists()
+        && models.join("mobilenetv2_features.onnx").exists())
+    {
+        eprintln!("model files missing (scripts/fetch-models.sh): skipping the CNN replay");
+        return;
+    }
+    // The Python-written fixture: one scan, odometry and one colour + depth + CameraInfo.
+    let mcap = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../testdata/io/ros2_python.mcap");
+    let report = replay_json(&[mcap.to_str().unwrap(), "--json"]);
+    assert_eq!(report["camera"], "cnn");
+    assert_eq!(report["camera_frames"], 1);
+    assert_eq!(report["refused_messages"], 0);
+    let report = replay_json(&[mcap.to_str().unwrap(), "--json", "--no-cnn"]);
+    assert_eq!(report["camera"], "virtual");
+    assert_eq!(report["camera_frames"], 0);
+}

@@ -39,6 +39,9 @@ pub struct DemoArgs {
     /// Also record the run as MCAP (ROS 2 schemas, opens in Foxglove).
     #[arg(long, value_name = "FILE.mcap")]
     pub record: Option<PathBuf>,
+    /// With `--record`: also write raw colour and depth images of RGB-D frames (large).
+    #[arg(long, requires = "record")]
+    pub record_images: bool,
 }
 
 /// The pipeline parameters of a `--config` file, or the defaults.
@@ -114,6 +117,7 @@ pub fn run(args: DemoArgs) -> anyhow::Result<()> {
             let sim = footsteps_sim::Simulator::new(&scenario, options.seed)?;
             let config = RecorderConfig {
                 frames: sim_frames(sim.mounts()),
+                record_images: args.record_images,
                 ..RecorderConfig::default()
             };
             Some(

@@ -130,6 +130,9 @@ pub struct ReplayArgs {
     /// Record the replay (inputs and the pipeline's outputs) as MCAP.
     #[arg(long, value_name = "FILE.mcap")]
     pub record: Option<PathBuf>,
+    /// With `--record`: also write the bag's colour and depth images (large).
+    #[arg(long, requires = "record")]
+    pub record_images: bool,
 }
 
 /// One event of the replay, for the report.
@@ -794,7 +797,12 @@ fn replay(bag_path: &Path, args: &ReplayArgs) -> anyhow::Result<ReplayReport> {
                 .max(VIRTUAL_BOOTSTRAP_HALF_ANGLE_RAD);
         }
         let identifier = if camera_mode {
-            Some(super::demo::load_identifier(args.json)?)
+            // Raw frames need the SSD person detector on top of the recogniser.
+            let detector = footsteps_vision::detect::SsdDetector::new(
+                footsteps_vision::detect::DetectorParams::default(),
+            )
+            .context("loading the person detector")?;
+            Some(super::demo::load_identifier(args.json)?.with_detector(Box::new(detector)))
         } else {
             None
         };
@@ -867,6 +875,7 @@ fn replay(bag_path: &Path, args: &ReplayArgs) -> anyhow::Result<ReplayReport> {
                             robot_from_lidar,
                             ..RecorderFrames::default()
                         },
+                        record_images: args.record_images,
                         ..RecorderConfig::default()
                     };
                     recorder =

@@ -70,6 +70,9 @@ pub struct SimArgs {
     /// Also record the run as MCAP (ROS 2 schemas, opens in Foxglove).
     #[arg(long, value_name = "FILE.mcap")]
     pub record: Option<PathBuf>,
+    /// With `--record`: also write raw colour and depth images of RGB-D frames (large).
+    #[arg(long, requires = "record")]
+    pub record_images: bool,
     /// With `--driver pipeline`: tell people apart by geometry only, without the CNN.
     #[arg(long)]
     pub no_cnn: bool,
@@ -334,6 +337,7 @@ pub fn simulate(args: &SimArgs) -> anyhow::Result<RunSummary> {
                 path,
                 RecorderConfig {
                     frames: sim_frames(sim.mounts()),
+                    record_images: args.record_images,
                     ..RecorderConfig::default()
                 },
             )
@@ -607,6 +611,7 @@ mod tests {
             no_truth: false,
             json: false,
             record: None,
+            record_images: false,
             no_cnn: true,
             config: None,
         }
