@@ -479,3 +479,63 @@ fn bad_input() {
     }
     assert!(heard > 0, "no /cmd_vel reached the peer");
 }
+
+#[test]
+fn node_cli_stops_on_stdin_close_and_refuses_bad_parameters() {
+    if !passed_in_own_netns("node_cli_stops_on_stdin_close_and_refuses_bad_parameters") {
+        cli_stop_and_errors();
+    }
+}
+
+fn cli_stop_and_errors() {
+    let exe = env!("CARGO_BIN_EXE_footsteps");
+    let domain = domain_id(3).to_string();
+
+    // Closing stdin stops the node: zero three times, counters, exit 0.
+    let mut node = Command::new(exe)
+        .args([
+            "node",
+            "--no-cnn",
+            "--exit-on-stdin-close",
+            "--domain-id",
+            &domain,
+        ])
+        .stdin(Stdio::piped())
+        .stdout(Stdio::piped())
+        .stderr(log_file("node_loopback_stdin.log"))
+        .spawn()
+        .expect("starting footsteps node");
+    let lines = lines_of(&mut node);
+    std::thread::sleep(Duration::from_millis(500));
+    drop(node.stdin.take());
+    let line = lines
+        .recv_timeout(Duration::from_secs(20))
+        .expect("the node's counters after stdin closed");
+    let stats: serde_json::Value = serde_json::from_str(&line).expect("JSON counters");
+    assert_eq!(stats["shutdown_zeros"], 3, "{stats}");
+    assert_eq!(stats["scans"], 0, "{stats}");
+    assert_eq!(stats["state"], "bootstrap", "{stats}");
+    let status = node.wait().expect("node exit");
+    assert!(status.success(), "node exited with {status}");
+
+    // Bad parameters are refused before any participant is created, naming the value.
+    for (args, expected) in [
+        (vec!["--stale-after-s=-1"], "stale_after_s"),
+        (vec!["--domain-id", "233"], "233"),
+        (vec!["--initial-pose", "1,2"], "x,y,yaw"),
+        (
+            vec!["--map", "/nonexistent/map.yaml"],
+            "/nonexistent/map.yaml",
+        ),
+    ] {
+        let out = Command::new(exe)
+            .args(["node", "--no-cnn"])
+            .args(&args)
+            .stdin(Stdio::null())
+            .output()
+            .expect("running footsteps node");
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert!(!out.status.success(), "{args:?} was accepted");
+        assert!(stderr.contains(expected), "{args:?}: {stderr}");
+    }
+}
