@@ -254,7 +254,7 @@ fn unknown_topics_list_what_the_bag_has_and_wrong_types_name_both() {
 
 /// A small MCAP with scans, odometry and one camera frame whose images are 8x6 pixels
 /// while its CameraInfo says `info_width` x 6.
-fn write_mcap(path: &PathBuf, info_width: u32) {
+fn write_mcap(path: &PathBuf, info_width: u32, with_odom: bool) {
     use footsteps_core::{CameraIntrinsics, DepthImage, RgbImage, Timestamp};
     use footsteps_io::mcap_log::McapWriter;
     use footsteps_io::ros2::msgs::nav_msgs::Odometry;
@@ -277,8 +277,10 @@ fn write_mcap(path: &PathBuf, info_width: u32) {
             footsteps_core::Pose2::IDENTITY,
             footsteps_core::Twist::ZERO,
         );
-        w.write("/odom", t, &Odometry::from_core(&odom, "odom", "base_link"))
-            .unwrap();
+        if with_odom {
+            w.write("/odom", t, &Odometry::from_core(&odom, "odom", "base_link"))
+                .unwrap();
+        }
         if i == 5 {
             let k = CameraIntrinsics::from_hfov(info_width, 6, 1.2);
             let cam = "camera_optical";
@@ -313,16 +315,26 @@ fn write_mcap(path: &PathBuf, info_width: u32) {
 #[test]
 fn mcap_bags_replay_and_bad_ones_are_clear_errors() {
     let good = temp("good.mcap");
-    write_mcap(&good, 8);
+    write_mcap(&good, 8, true);
     // No ground truth: replayed, not scored.
     let report = replay_json(&[good.to_str().unwrap(), "--json", "--no-cnn"]);
     assert_eq!(report["format"], "mcap");
     assert_eq!(report["scans"], 10);
     assert_eq!(report["scored_scans"], 0);
 
+    // A laser alone (no odometry, no /tf): the robot is taken to stand still.
+    let laser_only = temp("laser_only.mcap");
+    write_mcap(&laser_only, 8, false);
+    let report = replay_json(&[laser_only.to_str().unwrap(), "--json", "--no-cnn"]);
+    assert_eq!(report["scans"], 10);
+    assert_eq!(report["refused_messages"], 0);
+    // Asking for odometry it does not have is an error.
+    let err = replay_error(&[laser_only.to_str().unwrap(), "--odom-topic", "/odom"]);
+    assert!(err.contains("/odom") && err.contains("it has:"), "{err}");
+
     // The image is 8 px wide, its CameraInfo says 16.
     let mismatch = temp("mismatch.mcap");
-    write_mcap(&mismatch, 16);
+    write_mcap(&mismatch, 16, true);
     let err = replay_error(&[mismatch.to_str().unwrap(), "--json", "--no-cnn"]);
     assert!(
         err.contains("mismatch.mcap") && err.contains("/camera/"),
