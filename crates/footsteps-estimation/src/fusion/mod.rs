@@ -189,6 +189,9 @@ pub struct FusionStats {
     pub losses: u64,
     /// Non-finite points skipped.
     pub skipped_non_finite: u64,
+    /// Clusters that re-appeared in the gate after the leader was hidden and were refused
+    /// because they moved unlike the leader (see [`FusionParams::reassociation_after_s`]).
+    pub reassociations_refused: u64,
 }
 
 impl FusionStats {
@@ -219,6 +222,29 @@ struct Track {
     matches: u32,
 }
 
+/// A cluster that entered the gate after the leader was hidden for a while, being
+/// confirmed: its own velocity, from its first to its latest sighting, must match the
+/// track's before it is taken for the leader.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Reappearing {
+    /// The first sighting, carried into the current frame.
+    first: Point2,
+    first_stamp: Timestamp,
+    /// The latest sighting, carried into the current frame.
+    last: Point2,
+    last_stamp: Timestamp,
+    scans: u32,
+}
+
+/// A person refused as the leader: predicted on with their own velocity and kept out of
+/// the association until unseen for `impostor_memory_s`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Impostor {
+    position: Point2,
+    velocity: Point2,
+    last_seen: Timestamp,
+}
+
 /// A candidate being confirmed in Bootstrap or after Lost.
 #[derive(Debug, Clone, Copy, PartialEq)]
 struct Candidate {
@@ -236,6 +262,8 @@ pub struct LeaderFusion {
     state: FusionState,
     track: Option<Track>,
     candidate: Option<Candidate>,
+    reappearing: Option<Reappearing>,
+    impostor: Option<Impostor>,
     last_stamp: Option<Timestamp>,
     stats: FusionStats,
 }
@@ -249,6 +277,8 @@ impl LeaderFusion {
             state: FusionState::Bootstrap,
             track: None,
             candidate: None,
+            reappearing: None,
+            impostor: None,
             last_stamp: None,
             stats: FusionStats::default(),
         })
@@ -303,6 +333,8 @@ impl LeaderFusion {
             matches: 1,
         });
         self.candidate = None;
+        self.reappearing = None;
+        self.impostor = None;
         self.set_state(FusionState::LidarOnly);
         self.stats.steps[self.state.index()] += 1;
         Ok(())
@@ -415,6 +447,8 @@ impl LeaderFusion {
                 matches: 1,
             });
             self.candidate = None;
+            self.reappearing = None;
+            self.impostor = None;
             self.set_state(FusionState::Fused);
             out.measurement_in_lidar = Some(cluster);
             out.leader_in_lidar = Some(cluster);
@@ -467,18 +501,54 @@ impl LeaderFusion {
         // prediction: the camera vouches for identity, but its depth is biased towards
         // the body's front and noisier than the LIDAR, so it must not pick between two
         // agreeing clusters (a crossing pedestrian's leg paired with one of the leader's).
+        // A person refused earlier stays out of the association while still in view.
+        let excluded = self.carry_impostor(lidar_from_prev, dt, input);
         let agreeing = camera_ok.and_then(|z| {
-            nearest_where(input.clusters_in_lidar, prediction, gate, |c| {
-                c.distance(z) <= p.match_distance_m
+            nearest_where(input.clusters_in_lidar, prediction, gate, |i, c| {
+                Some(i) != excluded && c.distance(z) <= p.match_distance_m
             })
         });
-        let nearest_in_gate = nearest(input.clusters_in_lidar, prediction, gate);
-        let (state, measurement, index) = match (agreeing, nearest_in_gate, camera_ok) {
+        let nearest_in_gate = nearest_where(input.clusters_in_lidar, prediction, gate, |i, _| {
+            Some(i) != excluded
+        });
+        let (mut state, mut measurement, mut index) = match (agreeing, nearest_in_gate, camera_ok) {
             (Some((i, c)), _, _) => (FusionState::Fused, Some(c), Some(i)),
             (None, Some((i, c)), _) => (FusionState::LidarOnly, Some(c), Some(i)),
             (None, None, Some(z)) => (FusionState::CameraOnly, Some(z), None),
             (None, None, None) => (FusionState::Coasting, None, None),
         };
+        // After a long hidden spell a cluster in the (grown) gate must first prove that
+        // it moves like the leader; until then the track coasts.
+        let mut pending = false;
+        // Only a track with an established velocity can judge another's (10 matches:
+        // the velocity filter has settled).
+        if unseen_s >= p.reassociation_after_s
+            && track.matches >= 10
+            && let Some(cluster) = measurement.filter(|c| {
+                index.is_some() && c.distance(prediction) > p.reassociation_free_radius_m
+            })
+        {
+            match self.confirm_reappearing(lidar_from_prev, input.stamp, cluster, velocity) {
+                Reappearance::Leader => {}
+                verdict => {
+                    pending = verdict == Reappearance::Pending;
+                    state = FusionState::Coasting;
+                    measurement = None;
+                    index = None;
+                }
+            }
+        } else {
+            if index.is_some() {
+                self.reappearing = None;
+            }
+            self.reappearing = self
+                .reappearing
+                .filter(|r| input.stamp.secs_since(r.last_stamp) <= p.bootstrap_max_gap_s);
+            if let Some(r) = &mut self.reappearing {
+                r.first = lidar_from_prev * r.first;
+                r.last = lidar_from_prev * r.last;
+            }
+        }
         out.camera_rejected =
             camera.is_some() && state != FusionState::Fused && state != FusionState::CameraOnly;
         if out.camera_rejected {
@@ -510,7 +580,12 @@ impl LeaderFusion {
                     matches: track.matches.saturating_add(1),
                 })
             }
-            None if unseen_s > p.lost_timeout_s => None,
+            // A cluster being confirmed holds the track a little past the timeout.
+            None if unseen_s > p.lost_timeout_s
+                && !(pending && unseen_s <= 2.0 * p.lost_timeout_s) =>
+            {
+                None
+            }
             None => Some(Track {
                 position: prediction,
                 velocity,
@@ -528,9 +603,103 @@ impl LeaderFusion {
             }
             None => {
                 self.track = None;
+                self.reappearing = None;
+                self.impostor = None;
                 self.stats.losses += 1;
                 self.set_state(FusionState::Lost);
             }
+        }
+    }
+
+    /// Carries the remembered impostor into ⟨L_k⟩ and finds their cluster, whose index
+    /// is returned so that the association skips it.
+    fn carry_impostor(
+        &mut self,
+        lidar_from_prev: Pose2,
+        dt: f64,
+        input: &FusionInput<'_>,
+    ) -> Option<usize> {
+        let p = self.params;
+        let imp = self.impostor?;
+        let velocity = imp.velocity.rotated(lidar_from_prev.theta);
+        let predicted = lidar_from_prev * imp.position + velocity * dt;
+        match nearest(input.clusters_in_lidar, predicted, p.gate_base_m) {
+            Some((i, c)) => {
+                let mut v = velocity;
+                if dt > 0.0 {
+                    v = v + (c - predicted) * (p.velocity_gain / dt);
+                }
+                let speed = v.norm();
+                if speed > p.max_speed_m_s {
+                    v = v * (p.max_speed_m_s / speed);
+                }
+                self.impostor = Some(Impostor {
+                    position: c,
+                    velocity: v,
+                    last_seen: input.stamp,
+                });
+                Some(i)
+            }
+            None => {
+                self.impostor = (input.stamp.secs_since(imp.last_seen) <= p.impostor_memory_s)
+                    .then_some(Impostor {
+                        position: predicted,
+                        velocity,
+                        ..imp
+                    });
+                None
+            }
+        }
+    }
+
+    /// One more sighting of a cluster that entered the gate after a hidden spell: the
+    /// verdict once it has been seen on `reassociation_min_scans` scans.
+    fn confirm_reappearing(
+        &mut self,
+        lidar_from_prev: Pose2,
+        stamp: Timestamp,
+        cluster: Point2,
+        track_velocity: Point2,
+    ) -> Reappearance {
+        let p = self.params;
+        let seen = match self.reappearing {
+            Some(r)
+                if (lidar_from_prev * r.last).distance(cluster) <= p.gate_base_m
+                    && stamp.secs_since(r.last_stamp) <= p.bootstrap_max_gap_s =>
+            {
+                Reappearing {
+                    first: lidar_from_prev * r.first,
+                    last: cluster,
+                    last_stamp: stamp,
+                    scans: r.scans + 1,
+                    ..r
+                }
+            }
+            _ => Reappearing {
+                first: cluster,
+                first_stamp: stamp,
+                last: cluster,
+                last_stamp: stamp,
+                scans: 1,
+            },
+        };
+        let span = stamp.secs_since(seen.first_stamp);
+        if seen.scans < p.reassociation_min_scans.max(1) || span <= 0.0 {
+            self.reappearing = Some(seen);
+            return Reappearance::Pending;
+        }
+        self.reappearing = None;
+        let velocity = (seen.last - seen.first) * (1.0 / span);
+        if velocity.distance(track_velocity) <= p.reassociation_max_velocity_gap_m_s {
+            Reappearance::Leader
+        } else {
+            self.stats.reassociations_refused += 1;
+            self.impostor = Some(Impostor {
+                position: cluster,
+                velocity,
+                last_seen: stamp,
+            });
+            Reappearance::Impostor
         }
     }
 
@@ -550,9 +719,20 @@ impl LeaderFusion {
     }
 }
 
+/// The verdict on a cluster that re-appeared in the gate.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Reappearance {
+    /// Not seen on enough scans yet: coast on.
+    Pending,
+    /// It moves like the leader: take it.
+    Leader,
+    /// It moves unlike the leader: refuse it and remember it.
+    Impostor,
+}
+
 /// The finite point nearest `to` within `radius`, with its index.
 fn nearest(points: &[Point2], to: Point2, radius: f64) -> Option<(usize, Point2)> {
-    nearest_where(points, to, radius, |_| true)
+    nearest_where(points, to, radius, |_, _| true)
 }
 
 /// The finite point nearest `to` within `radius` that passes `keep`, with its index.
@@ -560,13 +740,13 @@ fn nearest_where(
     points: &[Point2],
     to: Point2,
     radius: f64,
-    keep: impl Fn(Point2) -> bool,
+    keep: impl Fn(usize, Point2) -> bool,
 ) -> Option<(usize, Point2)> {
     points
         .iter()
         .copied()
         .enumerate()
-        .filter(|(_, c)| c.is_finite() && keep(*c))
+        .filter(|&(i, c)| c.is_finite() && keep(i, c))
         .map(|(i, c)| (i, c, c.distance(to)))
         .filter(|&(_, _, d)| d <= radius)
         .min_by(|a, b| a.2.total_cmp(&b.2))

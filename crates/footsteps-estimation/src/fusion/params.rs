@@ -50,6 +50,26 @@ pub struct FusionParams {
     /// Largest distance (m) between the global filter's prior and the FSM's own
     /// prediction for the prior to centre the gate, default 0.8.
     pub prior_agreement_m: f64,
+    /// After this long (s) without an accepted measurement, a cluster that enters the
+    /// gate is not taken at once but confirmed first, default 0.4. A leader hidden that
+    /// long (behind furniture or another person) may reappear anywhere in the grown
+    /// gate, and so may the person who hid them: the first cluster to show up is not
+    /// necessarily the leader.
+    pub reassociation_after_s: f64,
+    /// A re-appearing cluster this close (m) to the prediction is taken at once, without
+    /// confirmation, default 0.25: the leader came back on course.
+    pub reassociation_free_radius_m: f64,
+    /// Scans a re-appearing cluster must be seen on, each within `gate_base_m` of the
+    /// previous sighting, before its velocity is judged, default 3 (0.15 s at 20 Hz).
+    pub reassociation_min_scans: u32,
+    /// Largest difference (m/s) between a re-appearing cluster's own velocity and the
+    /// track's for it to be taken as the leader, default 1.2. A person crossing or
+    /// passing the other way moves at ≈2 m/s relative to the leader; the leader turning
+    /// at a corner changes velocity by < 1 m/s within the hidden spell.
+    pub reassociation_max_velocity_gap_m_s: f64,
+    /// How long (s) a rejected person (an impostor) is remembered, tracked and kept out
+    /// of the association after last being seen, default 1.5.
+    pub impostor_memory_s: f64,
 }
 
 impl Default for FusionParams {
@@ -70,6 +90,11 @@ impl Default for FusionParams {
             velocity_gain: 0.3,
             camera_only_gain: 0.7,
             prior_agreement_m: 0.8,
+            reassociation_after_s: 0.4,
+            reassociation_free_radius_m: 0.25,
+            reassociation_min_scans: 3,
+            reassociation_max_velocity_gap_m_s: 1.2,
+            impostor_memory_s: 1.5,
         }
     }
 }
@@ -87,6 +112,10 @@ impl FusionParams {
             ("lost_timeout_s", self.lost_timeout_s),
             ("max_speed_m_s", self.max_speed_m_s),
             ("prior_agreement_m", self.prior_agreement_m),
+            (
+                "reassociation_max_velocity_gap_m_s",
+                self.reassociation_max_velocity_gap_m_s,
+            ),
         ];
         for (name, value) in positive {
             if !(value.is_finite() && value > 0.0) {
@@ -97,6 +126,12 @@ impl FusionParams {
             ("bootstrap_min_duration_s", self.bootstrap_min_duration_s),
             ("bootstrap_max_gap_s", self.bootstrap_max_gap_s),
             ("gate_growth_m_per_s", self.gate_growth_m_per_s),
+            ("reassociation_after_s", self.reassociation_after_s),
+            (
+                "reassociation_free_radius_m",
+                self.reassociation_free_radius_m,
+            ),
+            ("impostor_memory_s", self.impostor_memory_s),
         ] {
             if !(value.is_finite() && value >= 0.0) {
                 return Err(FusionError::InvalidParameter { name, value });

@@ -303,3 +303,80 @@ fn time_in_each_state_adds_up_to_the_elapsed_time() {
         "{stats:?}"
     );
 }
+
+/// Scenario `lab` in small: the leader walks along +x, is hidden for 1.2 s, and while
+/// hidden another person walks across (+y) through the grown gate. The FSM must not take
+/// the crosser, and must take the leader back when they reappear.
+#[test]
+fn a_person_crossing_a_hidden_leader_does_not_steal_the_track() {
+    let (mut fsm, mut secs) = bootstrapped(Point2::new(2.0, 0.0));
+    let leader_at = |t: f64| Point2::new(2.0 + 1.0 * t, 0.0);
+    // τ after the leader is hidden: at τ = 0.6 s the crosser is 0.65 m from the
+    // prediction, inside the gate grown to 0.93 m.
+    let crosser_at = |tau: f64| Point2::new(4.7, -1.0 + 1.2 * (tau - 0.3));
+    let t0 = secs;
+    // Walking, seen.
+    while secs - t0 < 2.0 {
+        let t = secs - t0;
+        still(&mut fsm, secs, &[leader_at(t)], None);
+        secs += 0.05;
+    }
+    let hidden_from = secs - t0;
+    let mut refused_crosser = true;
+    let mut back = None;
+    while secs - t0 < hidden_from + 3.0 {
+        let t = secs - t0;
+        let hidden = t < hidden_from + 1.2;
+        let crosser = crosser_at(t - hidden_from);
+        let mut clusters = vec![crosser];
+        if !hidden {
+            clusters.push(leader_at(t));
+        }
+        let out = still(&mut fsm, secs, &clusters, None);
+        if out.measurement_in_lidar == Some(crosser) {
+            refused_crosser = false;
+        }
+        if !hidden && back.is_none() && out.measurement_in_lidar == Some(leader_at(t)) {
+            back = Some(t - hidden_from - 1.2);
+        }
+        secs += 0.05;
+    }
+    assert!(refused_crosser, "the crosser was taken for the leader");
+    assert!(fsm.stats().reassociations_refused >= 1);
+    let back = back.expect("the leader was never taken back");
+    assert!(back < 0.3, "the leader was taken back only after {back} s");
+    assert!(fsm.state().is_tracking());
+    let leader = fsm.leader_in_lidar().unwrap();
+    assert!(leader.distance(leader_at(secs - 0.05 - t0)) < 0.2);
+}
+
+/// A leader hidden for a while and reappearing off the prediction (they turned) is
+/// confirmed within a few scans, not lost; on course they are taken back at once.
+#[test]
+fn a_hidden_leader_reappearing_on_course_is_confirmed() {
+    let (mut fsm, mut secs) = bootstrapped(Point2::new(2.0, 0.0));
+    let t0 = secs;
+    let walk = |t: f64| Point2::new(2.0 + 1.0 * t, 0.0);
+    while secs - t0 < 1.5 {
+        still(&mut fsm, secs, &[walk(secs - t0)], None);
+        secs += 0.05;
+    }
+    // While hidden the leader turns left: 0.4 m off the prediction when seen again.
+    let leader_at = |t: f64| walk(t) + Point2::new(-0.1, 0.4);
+    // Hidden for 1.0 s.
+    while secs - t0 < 2.5 {
+        let out = still(&mut fsm, secs, &[], None);
+        assert_eq!(out.state, FusionState::Coasting);
+        secs += 0.05;
+    }
+    let mut confirmed_after = None;
+    for k in 0..10 {
+        let out = still(&mut fsm, secs, &[leader_at(secs - t0)], None);
+        if out.state == FusionState::LidarOnly && confirmed_after.is_none() {
+            confirmed_after = Some(k);
+        }
+        secs += 0.05;
+    }
+    assert_eq!(confirmed_after, Some(2), "three sightings, then the leader");
+    assert_eq!(fsm.stats().reassociations_refused, 0);
+}
