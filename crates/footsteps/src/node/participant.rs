@@ -53,3 +53,66 @@ pub fn loopback_node(domain_id: u16, name: &str) -> Result<ros2_client::Node, No
         .new_node(node_name, options)
         .map_err(|e| NodeError::Dds(format!("node {name}: {e:?}")))
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::path::{Path, PathBuf};
+
+    fn rust_files(dir: &Path, out: &mut Vec<PathBuf>) {
+        let Ok(entries) = std::fs::read_dir(dir) else {
+            return;
+        };
+        for entry in entries.flatten() {
+            let path = entry.path();
+            if path.is_dir() && !path.ends_with("target") {
+                rust_files(&path, out);
+            } else if path.extension().is_some_and(|e| e == "rs") {
+                out.push(path);
+            }
+        }
+    }
+
+    /// The invariant of this module: no other source file in the workspace builds a DDS
+    /// participant or a ROS 2 context its own way.
+    #[test]
+    fn this_is_the_only_place_that_creates_a_participant() {
+        let crates = Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
+        let mut files = Vec::new();
+        rust_files(&crates, &mut files);
+        assert!(files.len() > 20, "found only {} sources", files.len());
+        let forbidden = [
+            "DomainParticipantBuilder",
+            "DomainParticipant::new",
+            "Context::new(",
+            "Context::with_options",
+            "Context::from_domain_participant",
+        ];
+        let mut offenders = Vec::new();
+        for file in files.iter().filter(|f| !f.ends_with("node/participant.rs")) {
+            let text = std::fs::read_to_string(file).unwrap_or_default();
+            for pattern in forbidden {
+                // A whole-word match: `RenderContext::new(` is somebody else's type.
+                let hit = text.match_indices(pattern).any(|(i, _)| {
+                    !text[..i]
+                        .chars()
+                        .next_back()
+                        .is_some_and(|c| c.is_alphanumeric() || c == '_')
+                });
+                if hit {
+                    offenders.push(format!("{} uses {pattern}", file.display()));
+                }
+            }
+        }
+        assert!(offenders.is_empty(), "{offenders:#?}");
+    }
+
+    #[test]
+    fn domain_ids_beyond_the_port_mapping_are_refused() {
+        assert!(matches!(
+            loopback_participant(MAX_DOMAIN_ID + 1),
+            Err(NodeError::DomainId(233))
+        ));
+        assert_eq!(LOOPBACK, IpAddr::V4(Ipv4Addr::new(127, 0, 0, 1)));
+    }
+}
