@@ -2,14 +2,21 @@
 //! compare, all in one process so that the machine's load affects every variant alike.
 //!
 //! `cargo bench -p footsteps-vision --bench model_profile` (prints a report; not criterion:
-//! it times each node of the plan). `PROFILE_RUNS=N` sets the runs per variant (default 10).
+//! it times each node of the plan). `PROFILE_RUNS=N` sets the runs per variant (default 10);
+//! `PROFILE_FIGURES_ONLY=1` prints only the headline figures. Every time is given as wall
+//! time and as on-CPU time of the calling thread (see `on_cpu_ns`).
 
 #![allow(clippy::unwrap_used, clippy::expect_used, missing_docs)]
 
 use std::time::Instant;
 
-use footsteps_vision::detect::{load_rgb, preprocess_ssd, ssd_typed_model, ssd_typed_model_with};
-use footsteps_vision::embed::{EMBEDDER_INPUT_SIDE, MobileNetEmbedder, preprocess_embedder};
+use footsteps_vision::detect::{
+    DetectorParams, PersonDetector, SsdDetector, load_rgb, preprocess_ssd, ssd_typed_model,
+    ssd_typed_model_with,
+};
+use footsteps_vision::embed::{
+    AppearanceEmbedder, EMBEDDER_INPUT_SIDE, MobileNetEmbedder, preprocess_embedder,
+};
 use footsteps_vision::models::{DETECTOR_FILE, ensure_models, model_path};
 use footsteps_vision::profile::{by_op, multiply_adds, op_counts, profile_plan};
 use tract_onnx::prelude::*;
@@ -28,24 +35,62 @@ fn runs() -> usize {
         .unwrap_or(10)
 }
 
-/// Mean wall time of `plan.run`, which spawns a fresh state per run (ms).
-fn time_plan_spawning(plan: &Arc<TypedRunnableModel>, inputs: &TVec<TValue>, runs: usize) -> f64 {
-    plan.run(inputs.clone()).unwrap();
-    let t = Instant::now();
-    for _ in 0..runs {
-        plan.run(inputs.clone()).unwrap();
-    }
-    t.elapsed().as_secs_f64() * 1e3 / runs as f64
+/// Nanoseconds this thread has spent on a CPU (the first field of
+/// `/proc/thread-self/schedstat`): unlike wall time, it leaves out the time other
+/// processes held the core, so it estimates what an idle machine would take.
+fn on_cpu_ns() -> u64 {
+    std::fs::read_to_string("/proc/thread-self/schedstat")
+        .ok()
+        .and_then(|s| s.split_whitespace().next().and_then(|v| v.parse().ok()))
+        .unwrap_or(0)
 }
 
-/// Mean wall time of a closure (ms).
-fn time_ms(runs: usize, mut f: impl FnMut()) -> f64 {
+/// Mean wall and on-CPU time per run (ms).
+#[derive(Debug, Clone, Copy)]
+struct Timing {
+    wall_ms: f64,
+    cpu_ms: f64,
+}
+
+impl std::fmt::Display for Timing {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "{:.2} (on-CPU {:.2})", self.wall_ms, self.cpu_ms)
+    }
+}
+
+impl std::ops::Div<f64> for Timing {
+    type Output = Timing;
+    fn div(self, k: f64) -> Timing {
+        Timing {
+            wall_ms: self.wall_ms / k,
+            cpu_ms: self.cpu_ms / k,
+        }
+    }
+}
+
+/// Times a closure: one untimed warm-up call, then `runs` calls.
+fn time_ms(runs: usize, mut f: impl FnMut()) -> Timing {
     f();
-    let t = Instant::now();
+    let (t, c) = (Instant::now(), on_cpu_ns());
     for _ in 0..runs {
         f();
     }
-    t.elapsed().as_secs_f64() * 1e3 / runs as f64
+    let k = runs.max(1) as f64;
+    Timing {
+        wall_ms: t.elapsed().as_secs_f64() * 1e3 / k,
+        cpu_ms: (on_cpu_ns().saturating_sub(c)) as f64 / 1e6 / k,
+    }
+}
+
+/// `plan.run`, which spawns a fresh state per run.
+fn time_plan_spawning(
+    plan: &Arc<TypedRunnableModel>,
+    inputs: &TVec<TValue>,
+    runs: usize,
+) -> Timing {
+    time_ms(runs, || {
+        plan.run(inputs.clone()).unwrap();
+    })
 }
 
 /// The preprocessing as it was before `resample`: the `image` crate's Triangle resize to
@@ -59,25 +104,23 @@ fn preprocess_with_image_crate(frame: &image::RgbImage) -> Vec<f32> {
         .collect()
 }
 
-/// Mean wall time of `plan.run` with a reused state (ms).
-fn time_plan(plan: &Arc<TypedRunnableModel>, inputs: &TVec<TValue>, runs: usize) -> f64 {
+/// `plan.run` with a reused state.
+fn time_plan(plan: &Arc<TypedRunnableModel>, inputs: &TVec<TValue>, runs: usize) -> Timing {
     let mut state = plan.spawn().unwrap();
-    state.run(inputs.clone()).unwrap();
-    let t = Instant::now();
-    for _ in 0..runs {
+    time_ms(runs, || {
         state.run(inputs.clone()).unwrap();
-    }
-    t.elapsed().as_secs_f64() * 1e3 / runs as f64
+    })
 }
 
 fn report(label: &str, plan: &Arc<TypedRunnableModel>, inputs: &TVec<TValue>) {
-    let (nodes, total_ms) = profile_plan(plan, inputs, runs()).unwrap();
+    let (nodes, total_ms) =
+        profile_plan(plan, inputs, runs(), &footsteps_vision::profile::wall_clock).unwrap();
     let macs: f64 = nodes.iter().map(|n| n.multiply_adds).sum();
     let mm: Vec<_> = nodes.iter().filter(|n| n.op == "OptMatMul").collect();
     let mm_ms: f64 = mm.iter().map(|n| n.mean_ms).sum();
     let mm_macs: f64 = mm.iter().map(|n| n.multiply_adds).sum();
     println!(
-        "\n== {label}: {total_ms:.2} ms per run (profiled), {:.0} M multiply-adds = {:.1} GFLOP/s overall, matrix products {:.1} GFLOP/s",
+        "\n== {label}: {total_ms:.2} ms per run (profiled, wall time per node), {:.0} M multiply-adds = {:.1} GFLOP/s overall, matrix products {:.1} GFLOP/s",
         macs / 1e6,
         2.0 * macs / (total_ms * 1e6),
         2.0 * mm_macs / (mm_ms * 1e6)
@@ -147,7 +190,7 @@ fn detector() {
     println!("\n== detector variants, same process, {r} runs each (ms per run):");
     for round in 0..3 {
         println!(
-            "round {round}: preprocess 854x480 -> 300x300: resample {:.2}, image crate {:.2}; network: folded {:.2}, not folded {:.2}, folded with a state per run {:.2}",
+            "round {round}: preprocess 854x480 -> 300x300: resample {}, image crate {}; network: folded {}, not folded {}, folded with a state per run {}",
             time_ms(4 * r, || {
                 std::hint::black_box(preprocess_ssd(&frame));
             }),
@@ -160,7 +203,7 @@ fn detector() {
         );
     }
     println!(
-        "once: not optimised (decluttered only) {:.1}, f16 {:.1}",
+        "once: not optimised (decluttered only) {}, f16 {}",
         time_plan(&plain, &input, 2),
         time_plan(&half_plan, &half_input, 2)
     );
@@ -185,7 +228,7 @@ fn show(model: &TypedModel) {
         return;
     };
     for node in model.nodes() {
-        if node.name.contains(&pattern) {
+        if node.name.contains(&pattern) || node.op().name() == pattern.as_str() {
             let inputs: Vec<String> = node
                 .inputs
                 .iter()
@@ -244,16 +287,76 @@ fn embedder() {
     println!("\n== embedder variants, same process, {r} runs each (ms per run):");
     for round in 0..3 {
         println!(
-            "round {round}: batch 1 {:.2}, batch 1 with a state per run {:.2}, batch 8 per crop {:.2}",
+            "round {round}: batch 1 {}, batch 1 with a state per run {}, batch 8 per crop {}",
             time_plan(&one, &batch_input(1), r),
             time_plan_spawning(&one, &batch_input(1), r),
             time_plan(&eight, &batch_input(8), r) / 8.0,
         );
     }
     println!(
-        "once: f16 batch 1 {:.1}",
+        "once: f16 batch 1 {}",
         time_plan(&half_plan, &half_input, 2)
     );
+}
+
+/// The figures of docs/benchmarks/vision.md: the public API as the CLI and the follower
+/// call it, wall and on-CPU time.
+fn figures() {
+    let r = runs();
+    let frame = load_rgb(&testdata("tennis/00000.jpg")).unwrap();
+    let mut det = SsdDetector::new(DetectorParams::default()).unwrap();
+    let input = preprocess_ssd(&frame);
+    println!("\n== figures, {r} runs each, ms per call: wall (on-CPU)");
+    println!(
+        "detector detect() 854x480: {}",
+        time_ms(r, || {
+            det.detect(&frame).unwrap();
+        })
+    );
+    println!(
+        "detector preprocess_ssd 854x480: {}",
+        time_ms(4 * r, || {
+            std::hint::black_box(preprocess_ssd(&frame));
+        })
+    );
+    println!(
+        "detector network (run_raw_mut): {}",
+        time_ms(r, || {
+            det.run_raw_mut(input.clone()).unwrap();
+        })
+    );
+    let crop = load_rgb(&testdata("ccf/p01.jpg")).unwrap();
+    let mut one = MobileNetEmbedder::new(1).unwrap();
+    println!(
+        "embedder embed() 1 crop {}x{}: {}",
+        crop.width(),
+        crop.height(),
+        time_ms(r, || {
+            one.embed(&[&crop]).unwrap();
+        })
+    );
+    let mut slot = vec![0.0f32; 3 * 224 * 224];
+    println!(
+        "embedder preprocess_embedder 1 crop: {}",
+        time_ms(4 * r, || preprocess_embedder(&crop, &mut slot))
+    );
+    let eight: Vec<_> = (0..8).map(|_| &crop).collect();
+    println!(
+        "embedder 8 crops one by one, per crop: {}",
+        time_ms(r.div_ceil(4), || {
+            one.embed(&eight).unwrap();
+        }) / 8.0
+    );
+    for n in [4usize, 8] {
+        let mut emb = MobileNetEmbedder::new(n).unwrap();
+        let batch: Vec<_> = (0..n).map(|_| &crop).collect();
+        println!(
+            "embedder batch of {n}, per crop: {}",
+            time_ms(r.div_ceil(4), || {
+                emb.embed(&batch).unwrap();
+            }) / n as f64
+        );
+    }
 }
 
 fn main() {
@@ -263,8 +366,11 @@ fn main() {
         "load: {}",
         std::fs::read_to_string("/proc/loadavg").unwrap_or_default()
     );
-    detector();
-    embedder();
+    figures();
+    if std::env::var_os("PROFILE_FIGURES_ONLY").is_none() {
+        detector();
+        embedder();
+    }
     println!(
         "load: {}",
         std::fs::read_to_string("/proc/loadavg").unwrap_or_default()

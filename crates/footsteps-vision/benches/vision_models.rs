@@ -8,7 +8,9 @@ use criterion::{Criterion, criterion_group, criterion_main};
 use footsteps_vision::detect::{
     DetectorParams, PersonDetector, SsdDetector, load_rgb, preprocess_ssd,
 };
-use footsteps_vision::embed::{AppearanceEmbedder, MobileNetEmbedder, l2_normalised};
+use footsteps_vision::embed::{
+    AppearanceEmbedder, MobileNetEmbedder, l2_normalised, preprocess_embedder,
+};
 use footsteps_vision::reid::{Gallery, KnnParams, KnnRecogniser};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -32,19 +34,33 @@ fn detector(c: &mut Criterion) {
     });
     let input = preprocess_ssd(&frame);
     c.bench_function("detector/network_only", |b| {
-        b.iter(|| det.run_raw(input.clone()).unwrap())
+        b.iter(|| det.run_raw_mut(input.clone()).unwrap())
     });
 }
 
 fn embedder(c: &mut Criterion) {
     footsteps_vision::models::ensure_models().unwrap();
-    let mut emb = MobileNetEmbedder::new(8).unwrap();
+    let mut emb = MobileNetEmbedder::new(1).unwrap();
     let crop = load_rgb(&testdata("ccf/p01.jpg")).unwrap();
     c.bench_function("embedder/1_crop", |b| {
         b.iter(|| emb.embed(&[&crop]).unwrap())
     });
+    let mut slot = vec![0.0f32; 3 * 224 * 224];
+    c.bench_function("embedder/preprocess_1_crop", |b| {
+        b.iter(|| preprocess_embedder(&crop, &mut slot))
+    });
+    // One plan per batch size (cached by the embedder): batches of n run the batch-n plan.
+    for n in [4usize, 8] {
+        let batch: Vec<_> = (0..n).map(|_| &crop).collect();
+        let mut emb = MobileNetEmbedder::new(n).unwrap();
+        c.bench_function(
+            &format!("embedder/batch_of_{n} (divide by {n} per crop)"),
+            |b| b.iter(|| emb.embed(&batch).unwrap()),
+        );
+    }
+    // The same 8 crops through the batch-1 plan, one after the other.
     let batch: Vec<_> = (0..8).map(|_| &crop).collect();
-    c.bench_function("embedder/batch_of_8 (divide by 8 per crop)", |b| {
+    c.bench_function("embedder/8_crops_one_by_one (divide by 8 per crop)", |b| {
         b.iter(|| emb.embed(&batch).unwrap())
     });
 }

@@ -78,27 +78,37 @@ pub fn multiply_adds(model: &TypedModel) -> f64 {
         .sum()
 }
 
+/// Wall-clock seconds since an arbitrary start: the default clock of [`profile_plan`].
+pub fn wall_clock() -> f64 {
+    static START: std::sync::OnceLock<Instant> = std::sync::OnceLock::new();
+    START.get_or_init(Instant::now).elapsed().as_secs_f64()
+}
+
 /// Runs `plan` on `inputs` `runs` times (after one untimed warm-up run) and returns the
 /// mean time of every node, most expensive first, plus the mean total per run (ms).
+///
+/// `clock` gives seconds: [`wall_clock`], or a per-thread CPU clock, which leaves out the
+/// time other processes held the core on a shared machine.
 pub fn profile_plan(
     plan: &Arc<TypedRunnableModel>,
     inputs: &TVec<TValue>,
     runs: usize,
+    clock: &dyn Fn() -> f64,
 ) -> TractResult<(Vec<NodeCost>, f64)> {
     let mut state = SimpleState::new(plan)?;
     state.run(inputs.clone())?;
     let mut seconds: BTreeMap<usize, f64> = BTreeMap::new();
-    let start = Instant::now();
+    let start = clock();
     for _ in 0..runs {
         state.run_plan_with_eval(inputs.clone(), |ctx, op_state, node, node_inputs| {
-            let t = Instant::now();
+            let t = clock();
             let out = eval(ctx, op_state, node, node_inputs);
-            *seconds.entry(node.id).or_default() += t.elapsed().as_secs_f64();
+            *seconds.entry(node.id).or_default() += clock() - t;
             out
         })?;
     }
     let runs_f = runs.max(1) as f64;
-    let total_ms = start.elapsed().as_secs_f64() * 1e3 / runs_f;
+    let total_ms = (clock() - start) * 1e3 / runs_f;
     let model = plan.model();
     let mut costs: Vec<NodeCost> = seconds
         .into_iter()
