@@ -118,6 +118,8 @@ fn a_pipeline_recording_holds_every_stream_with_ros2_schemas() {
     assert!(counts["/footsteps/events"] >= 2, "{counts:?}");
     assert!(counts["/footsteps/boxes"] > 100, "{counts:?}");
     assert_eq!(counts["/tf_static"], 1);
+    // The oncoming pedestrian's truth, from the step it appears on.
+    assert!(counts["/ground_truth/people/1"] > 100, "{counts:?}");
     let schema = |topic: &str| {
         reader
             .channels()

@@ -34,6 +34,9 @@ pub struct RecorderTopics {
     pub ground_truth_robot: String,
     /// `geometry_msgs/PoseStamped` true leader pose. Default `/ground_truth/leader_pose`.
     pub ground_truth_leader: String,
+    /// Prefix of the `geometry_msgs/PoseStamped` true pose of each other person: person
+    /// `n` is on `{prefix}/{n}`. Default `/ground_truth/people`.
+    pub ground_truth_people: String,
     /// `geometry_msgs/Twist` wheel commands. Default `/cmd_vel`.
     pub cmd_vel: String,
     /// `std_msgs/String` events (leader lost, fault, ...). Default `/footsteps/events`.
@@ -65,6 +68,7 @@ impl Default for RecorderTopics {
             robot_pose: "/footsteps/robot_pose".into(),
             ground_truth_robot: "/ground_truth/robot_pose".into(),
             ground_truth_leader: "/ground_truth/leader_pose".into(),
+            ground_truth_people: "/ground_truth/people".into(),
             cmd_vel: "/cmd_vel".into(),
             events: "/footsteps/events".into(),
             state: "/footsteps/state".into(),
@@ -272,6 +276,19 @@ impl Recorder {
     ) -> Result<(), McapLogError> {
         let msg = PoseStamped::from_pose2(stamp, &self.config.frames.fixed, leader_in_fixed);
         let topic = self.config.topics.ground_truth_leader.clone();
+        self.writer.write(&topic, stamp, &msg)
+    }
+
+    /// The true pose of another person (simulation: a pedestrian), in the fixed frame,
+    /// on `{ground_truth_people}/{id}`.
+    pub fn ground_truth_person(
+        &mut self,
+        id: u64,
+        stamp: Timestamp,
+        pose: Pose2,
+    ) -> Result<(), McapLogError> {
+        let msg = PoseStamped::from_pose2(stamp, &self.config.frames.fixed, pose);
+        let topic = format!("{}/{id}", self.config.topics.ground_truth_people);
         self.writer.write(&topic, stamp, &msg)
     }
 

@@ -69,6 +69,11 @@ pub const MCAP_GROUND_TRUTH: &str = "/ground_truth/leader_pose";
 pub const MCAP_GROUND_TRUTH_ROBOT: &str = "/ground_truth/robot_pose";
 /// The track id given to an MCAP's single ground-truth leader.
 pub const MCAP_LEADER_ID: u64 = 1;
+/// Prefix of the other people's ground-truth topics in an MCAP (`{prefix}/{n}`).
+pub const MCAP_GROUND_TRUTH_PEOPLE: &str = "/ground_truth/people";
+/// Person `n` of an MCAP's ground truth is scored as track `MCAP_PEOPLE_ID_BASE + n`,
+/// apart from the leader's id.
+pub const MCAP_PEOPLE_ID_BASE: u64 = 100;
 
 /// Arguments of `footsteps replay`.
 #[derive(Debug, clap::Args)]
@@ -722,6 +727,7 @@ fn source_topics(path: &Path, args: &ReplayArgs) -> anyhow::Result<SourceTopics>
             odom: None,
             ground_truth: None,
             ground_truth_robot: None,
+            ground_truth_people: None,
             image: None,
             depth: None,
             camera_info: None,
@@ -751,6 +757,7 @@ fn source_topics(path: &Path, args: &ReplayArgs) -> anyhow::Result<SourceTopics>
         } else {
             None
         },
+        ground_truth_people: mcap.then(|| MCAP_GROUND_TRUTH_PEOPLE.to_owned()),
         image: camera(&args.image_topic, "/camera/color/image_raw"),
         depth: camera(
             &args.depth_topic,
@@ -968,16 +975,29 @@ fn replay(bag_path: &Path, args: &ReplayArgs) -> anyhow::Result<ReplayReport> {
                 let (Some(k), Some(robot)) = (results.len().checked_sub(1), robot_truth) else {
                     continue;
                 };
-                if truth.contains_key(&k) {
+                let entry = truth.entry(k).or_default();
+                if entry.iter().any(|(id, _)| *id == MCAP_LEADER_ID) {
                     continue;
                 }
                 let lidar_from_fixed = (robot * results[k].robot_from_lidar).inverse();
                 let leader = lidar_from_fixed * pose.position();
+                entry.push((MCAP_LEADER_ID, leader));
                 if election.waiting_for_truth {
                     election.truth_target = Some(leader);
                     engine.start_on_truth(&mut election)?;
                 }
-                truth.insert(k, vec![(MCAP_LEADER_ID, leader)]);
+            }
+            ReplayInput::PersonTruth { id, pose, .. } => {
+                let (Some(k), Some(robot)) = (results.len().checked_sub(1), robot_truth) else {
+                    continue;
+                };
+                let id = MCAP_PEOPLE_ID_BASE + id;
+                let entry = truth.entry(k).or_default();
+                if entry.iter().any(|(i, _)| *i == id) {
+                    continue;
+                }
+                let lidar_from_fixed = (robot * results[k].robot_from_lidar).inverse();
+                entry.push((id, lidar_from_fixed * pose.position()));
             }
             ReplayInput::Camera(frame) => {
                 if let Some(r) = recorder.as_mut() {

@@ -126,6 +126,14 @@ impl RunRecorder {
         }
     }
 
+    /// The true pose of another person (simulation: pedestrian `id`), in the fixed frame.
+    pub fn person_truth(&mut self, id: u64, stamp: Timestamp, pose: Pose2) {
+        if self.ok() {
+            let r = self.recorder.ground_truth_person(id, stamp, pose);
+            self.keep(r);
+        }
+    }
+
     /// What the follower answered to `message`: command, leader, robot pose and path
     /// (after scans), state and events.
     pub fn follower(&mut self, message: &Message, follower: &Follower, output: &FollowerOutput) {
@@ -258,5 +266,8 @@ impl PipelineObserver for RunRecorder {
             self.message(m);
         }
         self.truth(step.stamp, step.truth.robot, step.truth.leader.pose);
+        for p in &step.truth.pedestrians {
+            self.person_truth(u64::from(p.id.0), step.stamp, p.pose);
+        }
     }
 }

@@ -154,6 +154,9 @@ pub struct SourceTopics {
     /// MCAP only: the robot's true `geometry_msgs/PoseStamped`, which carries the
     /// leader's pose into the LIDAR frame.
     pub ground_truth_robot: Option<String>,
+    /// MCAP only: the prefix of the other people's true `PoseStamped` topics
+    /// (`{prefix}/{n}` for person `n`), to count identity switches against.
+    pub ground_truth_people: Option<String>,
     /// MCAP only: `sensor_msgs/Image` or `CompressedImage` colour frames.
     pub image: Option<String>,
     /// MCAP only: aligned depth `sensor_msgs/Image`.
@@ -194,6 +197,15 @@ pub enum ReplayInput {
         /// When.
         stamp: Timestamp,
         /// `fixed_from_robot`.
+        pose: Pose2,
+    },
+    /// Another person's true pose in the fixed frame (MCAP ground truth).
+    PersonTruth {
+        /// The person's number (the `n` of `{prefix}/{n}`).
+        id: u64,
+        /// When.
+        stamp: Timestamp,
+        /// The person's pose.
         pose: Pose2,
     },
     /// The leader's true pose in the fixed frame (MCAP ground truth).
@@ -322,6 +334,28 @@ impl BagSource {
         self.tf.as_ref()
     }
 
+    /// The other people's ground-truth topics with their person numbers, sorted.
+    pub fn people_topics(&self) -> Vec<(String, u64)> {
+        let Some(prefix) = self.topics.ground_truth_people.as_deref() else {
+            return Vec::new();
+        };
+        let mut found: Vec<(String, u64)> = self
+            .available()
+            .into_iter()
+            .filter_map(|(topic, _)| {
+                let id = topic
+                    .strip_prefix(prefix)?
+                    .strip_prefix('/')?
+                    .parse()
+                    .ok()?;
+                Some((topic, id))
+            })
+            .collect();
+        found.sort();
+        found.dedup();
+        found
+    }
+
     fn unknown_topic(&self, topic: &str) -> SourceError {
         SourceError::UnknownTopic {
             path: self.path.clone(),
@@ -352,10 +386,15 @@ impl BagSource {
             }
         }
         if let Reader::Mcap(reader) = &self.reader {
-            for topic in [&t.ground_truth, &t.ground_truth_robot]
+            let people: Vec<Option<String>> = self
+                .people_topics()
                 .into_iter()
-                .flatten()
-            {
+                .map(|(t, _)| Some(t))
+                .collect();
+            let truth = [&t.ground_truth, &t.ground_truth_robot]
+                .into_iter()
+                .chain(&people);
+            for topic in truth.flatten() {
                 for c in reader.channels().iter().filter(|c| &c.topic == topic) {
                     if c.schema_name != PoseStamped::TYPE_NAME {
                         return Err(SourceError::WrongType {
@@ -499,6 +538,8 @@ impl BagSource {
                 .flatten()
                 .map(String::as_str)
                 .collect();
+                let people = self.people_topics();
+                all.extend(people.iter().map(|(t, _)| t.as_str()));
                 if sync.is_some() {
                     all.extend(
                         [&t.image, &t.depth, &t.camera_info]
@@ -510,6 +551,7 @@ impl BagSource {
                 let messages = reader.messages(&all)?;
                 let path = self.path.clone();
                 let topics = t.clone();
+                let people: std::collections::BTreeMap<String, u64> = people.into_iter().collect();
                 Ok(Box::new(messages.filter_map(move |record| {
                     let record = match record {
                         Ok(r) => r,
@@ -557,6 +599,19 @@ impl BagSource {
                                 })
                                 .map_err(ros2),
                         ),
+                        Ros2Message::PoseStamped(p) if people.contains_key(&record.topic) => {
+                            let id = people.get(&record.topic).copied().unwrap_or_default();
+                            Some(
+                                p.pose
+                                    .to_pose2()
+                                    .map(|pose| ReplayInput::PersonTruth {
+                                        id,
+                                        stamp: p.header.timestamp(),
+                                        pose,
+                                    })
+                                    .map_err(ros2),
+                            )
+                        }
                         _ => {
                             let sync = sync.as_mut()?;
                             match sync.push(&record) {
@@ -617,6 +672,7 @@ mod tests {
             odom: Some("/odom".into()),
             ground_truth: None,
             ground_truth_robot: None,
+            ground_truth_people: None,
             image: Some("/camera/color/image_raw".into()),
             depth: Some("/camera/aligned_depth_to_color/image_raw".into()),
             camera_info: Some("/camera/color/camera_info".into()),
