@@ -124,3 +124,32 @@ fn empty_crops_and_grey_or_rgba_images() {
     assert!(cosine(&e[0], &e[1]) > 0.9999);
     std::fs::remove_dir_all(&dir).ok();
 }
+
+#[test]
+fn the_profiler_counts_the_network_and_accounts_for_its_time() {
+    use footsteps_vision::profile::{by_op, multiply_adds, op_counts, profile_plan, wall_clock};
+    use tract_onnx::prelude::*;
+    common::ensure_models();
+    let mut embedder = MobileNetEmbedder::new(1).unwrap();
+    // MobileNetV2 (width 1.0, 224×224) is 300 M multiply-adds (Sandler et al. 2018).
+    let macs = multiply_adds(&embedder.typed_model(1).unwrap().into_decluttered().unwrap());
+    assert!((290e6..310e6).contains(&macs), "{macs}");
+    let plan = embedder.plan(1).unwrap();
+    let counts = op_counts(plan.model());
+    let count = |op: &str| counts.iter().find(|(o, _)| o == op).map_or(0, |(_, n)| *n);
+    // 17 depthwise convolutions, and every convolution's batch norm folded away.
+    assert_eq!(count("DepthWiseConv"), 17);
+    assert_eq!(count("Mul"), 0);
+    let input: TVec<TValue> = tvec!(Tensor::zero::<f32>(&[1, 3, 224, 224]).unwrap().into());
+    let (nodes, total_ms) = profile_plan(&plan, &input, 2, &wall_clock).unwrap();
+    assert_eq!(nodes.len(), plan.model().nodes().len() - count("Const"));
+    let sum: f64 = nodes.iter().map(|n| n.mean_ms).sum();
+    // Each node is timed inside the run, so the parts cannot exceed the whole.
+    assert!(sum <= total_ms * 1.0001, "{sum} > {total_ms}");
+    assert!(nodes.windows(2).all(|w| w[0].mean_ms >= w[1].mean_ms));
+    let ops = by_op(&nodes);
+    assert_eq!(ops.iter().map(|o| o.nodes).sum::<usize>(), nodes.len());
+    assert!((ops.iter().map(|o| o.mean_ms).sum::<f64>() - sum).abs() < 1e-9);
+    let profiled_macs: f64 = nodes.iter().map(|n| n.multiply_adds).sum();
+    assert!((290e6..310e6).contains(&profiled_macs), "{profiled_macs}");
+}

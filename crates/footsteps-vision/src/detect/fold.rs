@@ -177,3 +177,118 @@ pub fn fold_depthwise_batch_norms(graph: &mut GraphDef) -> TractResult<usize> {
     graph.node.extend(added);
     Ok(folds.len())
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn node(name: &str, op: &str, inputs: &[&str]) -> NodeDef {
+        NodeDef {
+            name: name.into(),
+            op: op.into(),
+            input: inputs.iter().map(|s| s.to_string()).collect(),
+            ..NodeDef::default()
+        }
+    }
+
+    fn constant(name: &str, shape: &[usize], values: Vec<f32>) -> NodeDef {
+        let t = tract_ndarray::ArrayD::from_shape_vec(shape.to_vec(), values).unwrap();
+        const_node(name.into(), &t.into()).unwrap()
+    }
+
+    fn values(graph: &GraphDef, name: &str) -> Vec<f32> {
+        let n = graph.node.iter().find(|n| n.name == name).unwrap();
+        let t = n.get_attr_tensor("value").unwrap();
+        t.to_plain_array_view::<f32>()
+            .unwrap()
+            .iter()
+            .copied()
+            .collect()
+    }
+
+    /// x → depthwise (3×3, 2 channels, multiplier 1, weights through an Identity) → batch norm.
+    fn small_graph() -> GraphDef {
+        let weights: Vec<f32> = (0..18).map(|i| i as f32 * 0.1 - 0.5).collect();
+        let mut bn = node(
+            "bn",
+            "FusedBatchNorm",
+            &["dw", "gamma", "beta", "mean", "var"],
+        );
+        bn.attr.insert("epsilon".into(), 0.25f32.into());
+        GraphDef {
+            node: vec![
+                node("x", "Placeholder", &[]),
+                constant("w", &[3, 3, 2, 1], weights),
+                node("w/read", "Identity", &["w"]),
+                node("dw", "DepthwiseConv2dNative", &["x", "w/read"]),
+                constant("gamma", &[2], vec![2.0, -1.0]),
+                constant("beta", &[2], vec![0.5, 1.0]),
+                constant("mean", &[2], vec![1.0, -2.0]),
+                constant("var", &[2], vec![3.75, 0.75]),
+                bn,
+                node("relu", "Relu6", &["bn"]),
+            ],
+            ..GraphDef::default()
+        }
+    }
+
+    #[test]
+    fn a_batch_norm_after_a_depthwise_convolution_becomes_scaled_weights_and_a_bias() {
+        let mut graph = small_graph();
+        assert_eq!(fold_depthwise_batch_norms(&mut graph).unwrap(), 1);
+        // k = γ/√(σ² + ε) = 2/√4 = 1 and −1/√1 = −1.
+        let folded = values(&graph, "dw/folded_weights");
+        for (i, w) in folded.iter().enumerate() {
+            let original = i as f32 * 0.1 - 0.5;
+            let k = if i % 2 == 0 { 1.0 } else { -1.0 };
+            assert!((w - original * k).abs() < 1e-6, "weight {i}: {w}");
+        }
+        // bias = β − μ·k = 0.5 − 1 = −0.5 and 1 − (−2)(−1) = −1.
+        assert_eq!(values(&graph, "bn/folded_bias"), vec![-0.5, -1.0]);
+        let dw = graph.node.iter().find(|n| n.name == "dw").unwrap();
+        assert_eq!(dw.input, vec!["x", "dw/folded_weights"]);
+        let bn = graph.node.iter().find(|n| n.name == "bn").unwrap();
+        assert_eq!(bn.op, "BiasAdd");
+        assert_eq!(bn.input, vec!["dw", "bn/folded_bias"]);
+        // The reader of the batch norm still reads the node of that name.
+        let relu = graph.node.iter().find(|n| n.name == "relu").unwrap();
+        assert_eq!(relu.input, vec!["bn"]);
+    }
+
+    #[test]
+    fn a_convolution_read_by_others_or_a_non_constant_parameter_is_left_alone() {
+        let mut shared = small_graph();
+        shared.node.push(node("spy", "Identity", &["dw"]));
+        assert_eq!(fold_depthwise_batch_norms(&mut shared).unwrap(), 0);
+        assert!(shared.node.iter().any(|n| n.op == "FusedBatchNorm"));
+
+        let mut variable = small_graph();
+        for n in &mut variable.node {
+            if n.name == "var" {
+                *n = node("var", "Placeholder", &[]);
+            }
+        }
+        assert_eq!(fold_depthwise_batch_norms(&mut variable).unwrap(), 0);
+    }
+
+    #[test]
+    fn every_depthwise_batch_norm_of_the_detector_is_folded() {
+        crate::models::ensure_models().unwrap();
+        let file = crate::models::model_path(crate::models::DETECTOR_FILE).unwrap();
+        let tf = tract_tensorflow::tensorflow();
+        let mut graph = tf.proto_model_for_path(&file).unwrap();
+        let depthwise = graph
+            .node
+            .iter()
+            .filter(|n| n.op == "DepthwiseConv2dNative")
+            .count();
+        assert_eq!(depthwise, 33);
+        assert_eq!(fold_depthwise_batch_norms(&mut graph).unwrap(), 33);
+        let by_name: HashMap<&str, &NodeDef> =
+            graph.node.iter().map(|n| (n.name.as_str(), n)).collect();
+        for n in graph.node.iter().filter(|n| n.op == "FusedBatchNorm") {
+            let input = by_name[source(&n.input[0])];
+            assert_ne!(input.op, "DepthwiseConv2dNative", "{} left", n.name);
+        }
+    }
+}

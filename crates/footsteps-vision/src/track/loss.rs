@@ -270,6 +270,62 @@ mod tests {
         assert!(m.try_reacquire(&p, 12.0));
         assert!(!m.is_lost());
     }
+
+    /// A monitor that has just lost a target whose reference confidence is 16.
+    fn lost_monitor(p: &LossParams) -> LossMonitor {
+        let mut m = LossMonitor::default();
+        m.assess(p, 20.0);
+        m.assess(p, 12.0);
+        assert_eq!(m.assess(p, 6.0), Verdict::Lost);
+        m
+    }
+
+    #[test]
+    fn the_shared_search_keeps_the_best_candidate_and_clamps_it_to_the_frame() {
+        let p = params();
+        let mut m = lost_monitor(&p);
+        // First lost frame: only the predicted and the last centre (no ring yet), both
+        // weak: still lost, and the best confidence is reported.
+        let mut probed = Vec::new();
+        let s = m.search_lost(&p, (100.0, 50.0), (40.0, 80.0), (640.0, 480.0), |x, y| {
+            probed.push((x, y));
+            (3.0, 0.0, 0.0)
+        });
+        assert_eq!(probed.len(), 2);
+        assert_eq!(s.confidence, 3.0);
+        assert_eq!(s.reacquired_at, None);
+        assert!(m.is_lost());
+        // Second lost frame: the ring; one candidate left of the centre is strong and its
+        // peak is 30 px further left, past the frame edge: re-acquired at x = 0.
+        let mut best_probe = None;
+        let s = m.search_lost(&p, (10.0, 50.0), (40.0, 80.0), (640.0, 480.0), |x, y| {
+            if x < 10.0 && (y - 50.0).abs() < 1e-9 && best_probe.is_none() {
+                best_probe = Some((x, y));
+                (15.0, -30.0, 5.0)
+            } else if x > 20.0 {
+                (f64::NAN, 0.0, 0.0)
+            } else {
+                (4.0, 0.0, 0.0)
+            }
+        });
+        let (bx, by) = best_probe.expect("a candidate left of the centre");
+        assert!(bx >= 0.0, "candidates are clamped into the frame");
+        assert_eq!(s.confidence, 15.0);
+        assert_eq!(s.reacquired_at, Some((0.0, by + 5.0)));
+        assert!(!m.is_lost());
+    }
+
+    #[test]
+    fn a_nan_candidate_never_wins_and_never_reacquires() {
+        let p = params();
+        let mut m = lost_monitor(&p);
+        let s = m.search_lost(&p, (100.0, 50.0), (40.0, 80.0), (640.0, 480.0), |_, _| {
+            (f64::NAN, 1.0, 1.0)
+        });
+        assert_eq!(s.confidence, f64::NEG_INFINITY);
+        assert_eq!(s.reacquired_at, None);
+        assert!(m.is_lost());
+    }
 }
 
 #[cfg(test)]
