@@ -33,7 +33,7 @@ enum Command {
     Reid(cli::reid::ReidArgs),
     /// Find and follow the leader over a folder of frames (bootstrap, gate, KNN, tracker).
     Identify(cli::identify::IdentifyArgs),
-    /// Replay a ROS 1 bag through the LIDAR-only leader tracker and score it.
+    /// Replay a ROS 1 bag or ROS 2 MCAP through the Follower and score it.
     Replay(cli::replay::ReplayArgs),
     /// Run the follower as a ROS 2 node on loopback (RustDDS): sensors in, /cmd_vel out.
     Node(cli::node::NodeArgs),
