@@ -211,6 +211,24 @@ fn ground_truth_driver_runs_record_and_report_json() {
         !counts.contains_key("/footsteps/leader"),
         "no follower, no estimate"
     );
+
+    // The same seed writes the same bytes.
+    let again = dir.join("gt_again.mcap");
+    footsteps_json(&[
+        "sim",
+        scenario.to_str().unwrap(),
+        "--duration",
+        "6",
+        "--out",
+        dir.join("gt_again").to_str().unwrap(),
+        "--record",
+        again.to_str().unwrap(),
+        "--json",
+    ]);
+    assert!(
+        std::fs::read(&mcap).unwrap() == std::fs::read(&again).unwrap(),
+        "two recordings of the same seed differ"
+    );
 }
 
 #[test]
