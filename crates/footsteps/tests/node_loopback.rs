@@ -117,7 +117,14 @@ fn passed_in_own_netns(name: &str) -> bool {
         .arg("-c")
         .arg("ip link set lo up && exec \"$0\" \"$@\"")
         .arg(&me)
-        .args(["--exact", name, "--nocapture", "--test-threads=1"])
+        // `--include-ignored`: an ignored test that was asked for runs in the re-run too.
+        .args([
+            "--exact",
+            name,
+            "--nocapture",
+            "--test-threads=1",
+            "--include-ignored",
+        ])
         .env(NETNS_ENV, "1")
         .status()
         .expect("running unshare");
@@ -134,7 +141,7 @@ fn passed_in_own_netns(name: &str) -> bool {
 #[test]
 fn node_follows_in_closed_loop_and_stops_when_inputs_go_stale() {
     if !passed_in_own_netns("node_follows_in_closed_loop_and_stops_when_inputs_go_stale") {
-        closed_loop(0, None);
+        closed_loop(0, None, Camera::Boxes);
     }
 }
 
@@ -148,8 +155,28 @@ fn node_localised_on_a_ros_map_follows_in_closed_loop() {
         let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("node_loopback_map");
         std::fs::create_dir_all(&dir).expect("map dir");
         write_ros_map(&grid, &dir, "hallway").expect("writing the map");
-        closed_loop(2, Some(dir.join("hallway.yaml")));
+        closed_loop(2, Some(dir.join("hallway.yaml")), Camera::Boxes);
     }
+}
+
+/// The CNN path: rendered colour and depth images over DDS, the node's SSD detector and
+/// KNN recogniser on them. Needs the model files (`scripts/fetch-models.sh`) and most of
+/// two cores: run with `cargo test -p footsteps --test node_loopback -- --ignored`.
+#[test]
+#[ignore = "slow: the CNN on every frame the node keeps up with; needs the model files"]
+fn node_with_the_cnn_follows_on_rendered_images() {
+    if !passed_in_own_netns("node_with_the_cnn_follows_on_rendered_images") {
+        closed_loop(4, None, Camera::Images);
+    }
+}
+
+/// What the player sends for the camera.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Camera {
+    /// `vision_msgs/Detection2DArray` boxes; the node runs the geometric recogniser.
+    Boxes,
+    /// Rendered colour + depth images; the node runs the CNN with its detector.
+    Images,
 }
 
 /// Whether `unshare -n` works at all (tells a refused namespace from a failed test).
@@ -162,11 +189,15 @@ fn namespace_works() -> bool {
 
 /// Node and player in closed loop on test domain `k`; with `map`, the node localises
 /// against it (the robot starts at the map's origin).
-fn closed_loop(k: u16, map: Option<PathBuf>) {
+fn closed_loop(k: u16, map: Option<PathBuf>, camera: Camera) {
     let exe = env!("CARGO_BIN_EXE_footsteps");
     let root = repo_root();
     let domain = domain_id(k).to_string();
-    let tag = if map.is_some() { "map" } else { "odom" };
+    let tag = match (&map, camera) {
+        (_, Camera::Images) => "cnn",
+        (Some(_), _) => "map",
+        (None, _) => "odom",
+    };
     let mut children = Children(Vec::new());
 
     // The test's own /cmd_vel subscriber, on the same loopback-only participant code.
@@ -180,7 +211,10 @@ fn closed_loop(k: u16, map: Option<PathBuf>) {
     let cmd = subscribe::<TwistMsg>(&mut probe, "/cmd_vel", reliable_qos()).expect("subscribe");
 
     let mut node = Command::new(exe);
-    node.args(["node", "--no-cnn", "--domain-id", &domain]);
+    node.args(["node", "--domain-id", &domain]);
+    if camera == Camera::Boxes {
+        node.arg("--no-cnn");
+    }
     if let Some(map) = &map {
         node.arg("--map").arg(map).args(["--initial-pose", "0,0,0"]);
     }
@@ -196,10 +230,15 @@ fn closed_loop(k: u16, map: Option<PathBuf>) {
     children.0.push(node);
     let node_lines = lines_of(&mut children.0[0]);
 
-    let player = Command::new(exe)
+    let mut player = Command::new(exe);
+    player
         .arg("node-player")
         .arg(root.join("scenarios/hallway.toml"))
-        .args(["--domain-id", &domain, "--seed", "1"])
+        .args(["--domain-id", &domain, "--seed", "1"]);
+    if camera == Camera::Images {
+        player.arg("--images");
+    }
+    let player = player
         // The leader stands for 5 s, then walks: 16 s gives about 10 m of following;
         // lingering keeps the robot moving while the test kills the player.
         .args(["--duration", "16", "--linger", "30"])
@@ -324,7 +363,12 @@ fn closed_loop(k: u16, map: Option<PathBuf>) {
     assert_eq!(stats["shutdown_zeros"], 3, "{stats}");
     assert!(stats["stale_episodes"].as_u64() >= Some(1), "{stats}");
     assert!(stats["scans"].as_u64() > Some(250), "{stats}");
-    assert!(stats["detection_arrays"].as_u64() > Some(150), "{stats}");
+    match camera {
+        Camera::Boxes => assert!(stats["detection_arrays"].as_u64() > Some(150), "{stats}"),
+        // The node drops frames to keep half its time for the controller; the CNN in a
+        // debug build manages a few frames a second.
+        Camera::Images => assert!(stats["camera_frames"].as_u64() > Some(20), "{stats}"),
+    }
     assert!(stats["commands"].as_u64() > Some(500), "{stats}");
 }
 

@@ -16,6 +16,8 @@ use anyhow::Context;
 use footsteps::follower::{Follower, Recognition};
 use footsteps::node::{FootstepsNode, NodeParams, TopicNames};
 use footsteps_core::Pose2;
+use footsteps_vision::detect::{DetectorParams, SsdDetector};
+use footsteps_vision::track::TrackerKind;
 
 /// Arguments of `footsteps node`.
 #[derive(Debug, clap::Args)]
@@ -67,6 +69,9 @@ pub struct NodeArgs {
     /// subscribed; the boxes come from the detections topic.
     #[arg(long)]
     pub no_cnn: bool,
+    /// Image tracker between detection steps with the CNN: csrt, kcf, mosse or none.
+    #[arg(long, default_value = "kcf")]
+    pub tracker: String,
     /// Stop (publishing zero velocity) when standard input closes.
     #[arg(long)]
     pub exit_on_stdin_close: bool,
@@ -92,7 +97,16 @@ pub fn run(args: NodeArgs) -> anyhow::Result<()> {
         params.recognition = Recognition::Geometric;
         None
     } else {
-        Some(super::demo::load_identifier(true)?)
+        // Raw frames need the SSD person detector on top of the recogniser, and the
+        // image tracker follows the leader's box between detection steps.
+        let detector =
+            SsdDetector::new(DetectorParams::default()).context("loading the person detector")?;
+        let mut identifier = super::demo::load_identifier(true)?.with_detector(Box::new(detector));
+        if args.tracker != "none" {
+            let kind: TrackerKind = args.tracker.parse()?;
+            identifier = identifier.with_tracker(kind.create());
+        }
+        Some(identifier)
     };
     let grid = match &args.map {
         Some(path) => Some(

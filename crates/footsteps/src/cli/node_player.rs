@@ -19,10 +19,12 @@ use anyhow::{Context, bail};
 use footsteps::node::detections::Detection2DArray;
 use footsteps::node::{TopicNames, advertise, loopback_node, reliable_qos, sensor_qos, subscribe};
 use footsteps::report::error_stats::{ErrorStats, distance_to_polyline};
-use footsteps_core::{Message, Point2, Twist};
+use footsteps_core::{
+    DepthImage, Message, PersonObservation, PersonObservations, Point2, RgbImage, Twist,
+};
 use footsteps_io::ros2::msgs::geometry_msgs::Twist as TwistMsg;
 use footsteps_io::ros2::msgs::nav_msgs::Odometry as OdometryMsg;
-use footsteps_io::ros2::msgs::sensor_msgs::{CameraInfo, LaserScan as LaserScanMsg};
+use footsteps_io::ros2::msgs::sensor_msgs::{CameraInfo, Image, LaserScan as LaserScanMsg};
 use footsteps_sim::{Scenario, SimEvent, Simulator};
 use serde::Serialize;
 
@@ -64,6 +66,17 @@ pub struct NodePlayerArgs {
     /// The command topic.
     #[arg(long, default_value = "/cmd_vel")]
     pub cmd_vel_topic: String,
+    /// Publish rendered colour and aligned depth images (people's appearance crops pasted
+    /// into their boxes on a grey background) instead of the boxes, for a node running
+    /// the CNN with its detector.
+    #[arg(long)]
+    pub images: bool,
+    /// The colour image topic (with `--images`).
+    #[arg(long, default_value = "/camera/color/image_raw")]
+    pub image_topic: String,
+    /// The aligned depth image topic (with `--images`).
+    #[arg(long, default_value = "/camera/aligned_depth_to_color/image_raw")]
+    pub depth_topic: String,
 }
 
 /// The JSON report of a played run.
@@ -111,6 +124,8 @@ pub fn run(args: NodePlayerArgs) -> anyhow::Result<()> {
     let report_at = args.duration.unwrap_or(sim.duration_s());
     let end_at = report_at + args.linger.max(0.0);
     let topics = TopicNames {
+        image: args.image_topic,
+        depth: args.depth_topic,
         scan: args.scan_topic,
         odom: args.odom_topic,
         detections: args.detections_topic,
@@ -126,6 +141,14 @@ pub fn run(args: NodePlayerArgs) -> anyhow::Result<()> {
     let odom_pub = advertise::<OdometryMsg>(&mut node, &topics.odom, sensor.clone())?;
     let det_pub = advertise::<Detection2DArray>(&mut node, &topics.detections, sensor.clone())?;
     let info_pub = advertise::<CameraInfo>(&mut node, &topics.camera_info, sensor)?;
+    let image_pubs = if args.images {
+        Some((
+            advertise::<Image>(&mut node, &topics.image, sensor_qos())?,
+            advertise::<Image>(&mut node, &topics.depth, sensor_qos())?,
+        ))
+    } else {
+        None
+    };
     let cmd_sub = subscribe::<TwistMsg>(&mut node, &topics.cmd_vel, reliable_qos())?;
 
     // Wait for the node: it publishes zero while it has no inputs.
@@ -193,16 +216,29 @@ pub fn run(args: NodePlayerArgs) -> anyhow::Result<()> {
                     .is_ok(),
                 Message::People(people) => {
                     let frame = "camera_color_optical_frame";
-                    info_pub
+                    let info_sent = info_pub
                         .publish(CameraInfo::from_intrinsics(
                             people.stamp,
                             frame,
                             &intrinsics,
                         ))
-                        .is_ok()
-                        && det_pub
+                        .is_ok();
+                    // Images replace the boxes: the node's own detector finds the people.
+                    let camera_sent = match &image_pubs {
+                        Some((rgb_pub, depth_pub)) => {
+                            let (rgb, depth) = render(people);
+                            rgb_pub
+                                .publish(Image::from_rgb(people.stamp, frame, &rgb))
+                                .is_ok()
+                                && depth_pub
+                                    .publish(Image::from_depth(people.stamp, frame, &depth))
+                                    .is_ok()
+                        }
+                        None => det_pub
                             .publish(Detection2DArray::from_people(people, frame))
-                            .is_ok()
+                            .is_ok(),
+                    };
+                    info_sent && camera_sent
                 }
                 Message::Camera(_) => true,
             };
@@ -307,4 +343,57 @@ fn score(
         collisions,
         moved_along_path: travelled_m > 1.0 && following_error.max_m < 1.0,
     }
+}
+
+/// Grey of the rendered background (the simulator has no scenery to draw).
+const BACKGROUND: [u8; 3] = [118, 118, 118];
+
+/// A colour and an aligned depth image of one camera frame: each person's appearance
+/// crop scaled (nearest neighbour) into its box, far people first so near ones occlude
+/// them, and the box's depth in the depth image (0, no data, elsewhere). People without a
+/// crop or a depth are left out of the respective image.
+fn render(people: &PersonObservations) -> (RgbImage, DepthImage) {
+    let (w, h) = (people.intrinsics.width_px, people.intrinsics.height_px);
+    let pixels = w as usize * h as usize;
+    let mut rgb =
+        RgbImage::from_raw(w, h, BACKGROUND.repeat(pixels)).unwrap_or_else(|| RgbImage::new(w, h));
+    let mut depth = DepthImage {
+        width_px: w,
+        height_px: h,
+        depth_m: vec![0.0; pixels],
+    };
+    let far = |o: &&PersonObservation| o.depth_m.unwrap_or(f64::INFINITY);
+    let mut order: Vec<&PersonObservation> = people.observations.iter().collect();
+    order.sort_by(|a, b| far(b).total_cmp(&far(a)));
+    for obs in order {
+        let b = obs.bbox;
+        let c = b.clipped(f64::from(w), f64::from(h));
+        if !(b.w >= 1.0 && b.h >= 1.0 && c.w >= 1.0 && c.h >= 1.0) {
+            continue;
+        }
+        let (u0, v0) = (c.x as u32, c.y as u32);
+        let (u1, v1) = (((c.x + c.w) as u32).min(w), ((c.y + c.h) as u32).min(h));
+        for v in v0..v1 {
+            for u in u0..u1 {
+                if let Some(crop) = obs
+                    .crop
+                    .as_deref()
+                    .filter(|c| c.width() > 0 && c.height() > 0)
+                {
+                    // The crop pixel under (u, v), with the crop stretched over the box.
+                    let cu = (f64::from(u) + 0.5 - b.x) / b.w * f64::from(crop.width());
+                    let cv = (f64::from(v) + 0.5 - b.y) / b.h * f64::from(crop.height());
+                    let (cu, cv) = (
+                        (cu.max(0.0) as u32).min(crop.width() - 1),
+                        (cv.max(0.0) as u32).min(crop.height() - 1),
+                    );
+                    rgb.put_pixel(u, v, *crop.get_pixel(cu, cv));
+                }
+                if let Some(d) = obs.depth_m {
+                    depth.depth_m[(v * w + u) as usize] = d as f32;
+                }
+            }
+        }
+    }
+    (rgb, depth)
 }

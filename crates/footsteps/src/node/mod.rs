@@ -10,7 +10,11 @@
 //!
 //! One thread polls every subscription, converts what arrived with `footsteps-io`'s ROS 2
 //! converters and feeds the follower in arrival order (the messages of one poll, a few
-//! milliseconds apart, oldest stamp first). Outputs go out at the pipeline's rate: a
+//! milliseconds apart, oldest stamp first). Raw camera frames are the exception: the CNN
+//! takes tens to hundreds of milliseconds per frame, so only the newest frame of a poll is
+//! fed, after the scans and odometry, and after each frame the node drops frames long
+//! enough to spend at most `camera_duty_cycle` of its time on the camera; the controller
+//! keeps its rate and the watchdog does not mistake a busy node for silent sensors. Outputs go out at the pipeline's rate: a
 //! command per odometry message, the leader and the path per scan, the state and the
 //! alarm when they change and once a second. Sensors are subscribed best-effort and
 //! outputs published reliable ([`topics`]).
@@ -39,7 +43,7 @@ pub mod watchdog;
 pub use camera_sync::CameraSync;
 pub use detections::Detection2DArray;
 pub use participant::{LOOPBACK, loopback_context, loopback_node, loopback_participant};
-pub use topics::{TopicNames, reliable_qos, sensor_qos, type_name};
+pub use topics::{TopicNames, image_qos, reliable_qos, sensor_qos, type_name};
 pub use watchdog::{RequiredInput, StalenessWatchdog};
 
 use crate::follower::{Follower, FollowerEvent, FollowerState};
@@ -108,6 +112,10 @@ pub struct NodeParams {
     /// Largest stamp difference (s) between a colour and a depth image of one frame.
     /// Default 0.005 s (RealSense stamps both alike).
     pub camera_sync_tolerance_s: f64,
+    /// Largest share of wall time spent on camera frames (the CNN's detector and
+    /// embedder), in (0, 1]. After a frame that took `c` seconds, frames are dropped for
+    /// `c·(1/duty − 1)`, so scans and odometry keep flowing to the controller. Default 0.5.
+    pub camera_duty_cycle: f64,
 }
 
 impl Default for NodeParams {
@@ -123,6 +131,7 @@ impl Default for NodeParams {
             poll_interval_s: 0.002,
             subscribe_images: true,
             camera_sync_tolerance_s: 0.005,
+            camera_duty_cycle: 0.5,
         }
     }
 }
@@ -150,6 +159,16 @@ impl NodeParams {
                 name: "camera_sync_tolerance_s",
                 value: self.camera_sync_tolerance_s.to_string(),
                 reason: "must be finite and non-negative",
+            });
+        }
+        if !(self.camera_duty_cycle.is_finite()
+            && self.camera_duty_cycle > 0.0
+            && self.camera_duty_cycle <= 1.0)
+        {
+            return Err(NodeError::Param {
+                name: "camera_duty_cycle",
+                value: self.camera_duty_cycle.to_string(),
+                reason: "must be in (0, 1]",
             });
         }
         if self.domain_id > participant::MAX_DOMAIN_ID {
@@ -180,6 +199,9 @@ pub struct NodeStats {
     pub stale_episodes: u64,
     /// Zero commands published while shutting down.
     pub shutdown_zeros: u64,
+    /// Camera frames dropped: older than a newer frame of the same poll, or inside the
+    /// duty-cycle pause after an expensive one.
+    pub camera_frames_dropped: u64,
     /// The last pipeline state.
     pub state: String,
 }
@@ -221,6 +243,7 @@ pub struct FootstepsNode {
     node: Node,
     watchdog: StalenessWatchdog,
     camera: CameraSync,
+    camera_ready_at: Option<Instant>,
     stale: bool,
     ever_flowed: bool,
     last_zero: Option<Instant>,
@@ -316,8 +339,8 @@ impl FootstepsNode {
         let sensor = sensor_qos();
         let images = if params.subscribe_images {
             Some((
-                subscribe::<Image>(&mut node, &t.image, sensor.clone())?,
-                subscribe::<Image>(&mut node, &t.depth, sensor.clone())?,
+                subscribe::<Image>(&mut node, &t.image, image_qos())?,
+                subscribe::<Image>(&mut node, &t.depth, image_qos())?,
             ))
         } else {
             None
@@ -340,6 +363,7 @@ impl FootstepsNode {
         Ok(Self {
             watchdog: StalenessWatchdog::new(Duration::from_secs_f64(params.stale_after_s)),
             camera: CameraSync::new(params.camera_sync_tolerance_s),
+            camera_ready_at: None,
             stats: NodeStats {
                 state: follower.state().name().to_string(),
                 ..NodeStats::default()
@@ -407,19 +431,42 @@ impl FootstepsNode {
     /// Handles everything that arrived, then the watchdog and the status heartbeat.
     /// Returns how many messages were handled.
     pub fn spin_once(&mut self, now: Instant) -> usize {
-        let mut batch = self.collect();
-        // Messages of one poll arrived within a few milliseconds of each other: feed them
-        // oldest stamp first (stable, so equal stamps keep their topic order).
-        batch.sort_by_key(|m| m.message().stamp());
+        let batch = self.collect();
         let handled = batch.len();
-        for incoming in batch {
-            match &incoming {
+        // Whatever this poll took counts as heard before anything is judged stale: after
+        // a slow camera frame the queued scans and odometry are fresh, not silent.
+        for incoming in &batch {
+            match incoming {
                 Incoming::Scan(_) => self.watchdog.heard(RequiredInput::Scan, now),
                 Incoming::Odometry(_) => self.watchdog.heard(RequiredInput::Odometry, now),
                 Incoming::Camera(_) | Incoming::People(_) => {}
             }
-            self.update_staleness(now);
-            self.feed(&incoming);
+        }
+        self.update_staleness(now);
+        let (mut frames, mut rest): (Vec<Incoming>, Vec<Incoming>) = batch
+            .into_iter()
+            .partition(|m| matches!(m, Incoming::Camera(_)));
+        // Messages of one poll arrived within a few milliseconds of each other: feed them
+        // oldest stamp first (stable, so equal stamps keep their topic order). Raw camera
+        // frames, the expensive input, come last and only the newest of them: each input
+        // only has to keep its own order, and the controller's inputs go first.
+        rest.sort_by_key(|m| m.message().stamp());
+        for incoming in &rest {
+            self.feed(incoming);
+        }
+        frames.sort_by_key(|m| m.message().stamp());
+        if let Some(frame) = frames.pop() {
+            self.stats.camera_frames_dropped += frames.len() as u64;
+            let ready = self.camera_ready_at.is_none_or(|t| Instant::now() >= t);
+            if ready {
+                let started = Instant::now();
+                self.feed(&frame);
+                let cost = started.elapsed();
+                let pause = cost.mul_f64(1.0 / self.params.camera_duty_cycle - 1.0);
+                self.camera_ready_at = Some(Instant::now() + pause);
+            } else {
+                self.stats.camera_frames_dropped += 1;
+            }
         }
         self.update_staleness(now);
         self.heartbeat(now);

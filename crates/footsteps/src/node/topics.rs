@@ -75,6 +75,15 @@ pub fn sensor_qos() -> QosProfile {
         })
 }
 
+/// How many images a subscription keeps: only the newest frame is processed, and a colour
+/// image is about 1 MB.
+pub const IMAGE_DEPTH: usize = 2;
+
+/// Best-effort, volatile, keep-last [`IMAGE_DEPTH`]: for image subscriptions.
+pub fn image_qos() -> QosProfile {
+    sensor_qos().history(History::KeepLast { depth: IMAGE_DEPTH })
+}
+
 /// Reliable, volatile, keep-last [`OUTPUT_DEPTH`]: for commands and outputs. A full send
 /// window waits at most 5 ms, so a stalled subscriber cannot hold the control loop up.
 pub fn reliable_qos() -> QosProfile {
