@@ -335,6 +335,18 @@ fn figures() {
             one.embed(&[&crop]).unwrap();
         })
     );
+    for (w, h) in [(128, 256), (96, 192)] {
+        let mut small = MobileNetEmbedder::new(1)
+            .unwrap()
+            .with_input_size(w, h)
+            .unwrap();
+        println!(
+            "embedder embed() 1 crop at {w}x{h} input: {}",
+            time_ms(r, || {
+                small.embed(&[&crop]).unwrap();
+            })
+        );
+    }
     let mut slot = vec![0.0f32; 3 * 224 * 224];
     println!(
         "embedder preprocess_embedder 1 crop: {}",

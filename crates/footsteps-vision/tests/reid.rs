@@ -108,3 +108,43 @@ fn ccf_test_accuracy_is_at_least_95_percent() {
         "online accuracy {correct}/{total}"
     );
 }
+
+/// Accuracy on ccf_test (bootstrap p01–p04, gallery negatives) with a given embedder.
+fn ccf_accuracy(embedder: &mut MobileNetEmbedder) -> (usize, usize) {
+    let gallery = Gallery::from_dir(&common::testdata("gallery"), embedder).unwrap();
+    let set = embed_ccf(embedder);
+    let bootstrap = ["p01", "p02", "p03", "p04"];
+    let mut recogniser = KnnRecogniser::new(KnnParams::default(), gallery).unwrap();
+    for (name, e) in set.names.iter().zip(&set.embeddings) {
+        if bootstrap.contains(&name.as_str()) {
+            recogniser.add_positive(e, true).unwrap();
+        }
+    }
+    accuracy(&recogniser, &set, &bootstrap)
+}
+
+#[test]
+fn smaller_aspect_keeping_embedder_inputs_keep_the_accuracy() {
+    common::ensure_models();
+    // A person crop is about twice as tall as wide: 128×256 and 96×192 keep that shape
+    // with 65 % and 37 % of the pixels of 224×224. (Square 128×128 drops to 20/24 and
+    // 64×128 to 22/24: too small.)
+    for (w, h) in [(128, 256), (96, 192)] {
+        let mut e = MobileNetEmbedder::new(1)
+            .unwrap()
+            .with_input_size(w, h)
+            .unwrap();
+        assert_eq!(e.input_size(), (w, h));
+        let (correct, total) = ccf_accuracy(&mut e);
+        assert_eq!(total, 24);
+        let acc = correct as f64 / total as f64;
+        assert!(acc >= 0.95, "{w}x{h}: accuracy {acc}");
+    }
+    for (w, h) in [(100, 224), (0, 224), (224, 2048)] {
+        let err = MobileNetEmbedder::new(1)
+            .unwrap()
+            .with_input_size(w, h)
+            .unwrap_err();
+        assert!(err.to_string().contains("input"), "{err}");
+    }
+}

@@ -346,7 +346,18 @@ fn crops(dir: &Path, names: &[&str]) {
 
 #[test]
 fn reid_tells_the_leader_from_unseen_people() {
-    let dir = scratch("reid");
+    reid_accuracy_with("reid", &[]);
+}
+
+#[test]
+fn reid_with_a_smaller_embedder_input_keeps_the_accuracy() {
+    reid_accuracy_with("reid-small", &["--embedder-size", "96x192"]);
+}
+
+/// Bootstraps `footsteps reid` on p01–p04 with the gallery negatives and checks its
+/// answers on p05–p14 (the leader) and n08–n14 (never in the gallery).
+fn reid_accuracy_with(name: &str, extra: &[&str]) {
+    let dir = scratch(name);
     let positives = dir.join("positives");
     crops(&positives, &["p01", "p02", "p03", "p04"]);
     let queries = dir.join("queries");
@@ -356,15 +367,18 @@ fn reid_tells_the_leader_from_unseen_people() {
         .collect();
     let names: Vec<&str> = leader.iter().chain(&others).map(String::as_str).collect();
     crops(&queries, &names);
-    let out = json(&[
+    let gallery = repo("testdata/vision/gallery");
+    let mut args = vec![
         "reid",
         "--json",
         "--positives",
         s(&positives),
         "--negatives",
-        s(&repo("testdata/vision/gallery")),
+        s(&gallery),
         s(&queries),
-    ]);
+    ];
+    args.extend_from_slice(extra);
+    let out = json(&args);
     let answers = out.as_array().unwrap();
     assert_eq!(answers.len(), 24);
     let mut correct = 0;
@@ -420,6 +434,23 @@ fn reid_refuses_empty_folders_and_bad_queries() {
         s(&query),
     ]);
     assert!(stderr.contains("holds no images"), "{stderr}");
+
+    for size in ["12x", "100x224", "224"] {
+        let stderr = failure(&[
+            "reid",
+            "--embedder-size",
+            size,
+            "--positives",
+            s(&positives),
+            "--negatives",
+            s(&gallery),
+            s(&query),
+        ]);
+        assert!(
+            stderr.contains("input") || stderr.contains("WxH"),
+            "{size}: {stderr}"
+        );
+    }
 
     let broken = dir.join("broken.jpg");
     let jpeg = std::fs::read(&query).unwrap();

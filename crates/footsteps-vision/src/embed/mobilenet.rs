@@ -32,6 +32,8 @@ pub struct MobileNetEmbedder {
     /// the scratch buffers).
     states: std::collections::BTreeMap<usize, TypedSimpleState>,
     max_batch: usize,
+    /// Network input (width, height) in px.
+    input: (u32, u32),
     file: PathBuf,
 }
 
@@ -39,15 +41,19 @@ pub struct MobileNetEmbedder {
 /// resize to 224x224 (antialiased when shrinking), scale to 0..1, subtract the ImageNet
 /// mean, divide by its std.
 pub fn preprocess_embedder(crop: &RgbImage, out: &mut [f32]) {
-    let side = EMBEDDER_INPUT_SIDE;
-    let plane = (side * side) as usize;
+    preprocess_embedder_sized(crop, EMBEDDER_INPUT_SIDE, EMBEDDER_INPUT_SIDE, out);
+}
+
+/// [`preprocess_embedder`] for an input of `width_px`×`height_px` (3·w·h values in `out`).
+pub fn preprocess_embedder_sized(crop: &RgbImage, width_px: u32, height_px: u32, out: &mut [f32]) {
+    let plane = (width_px * height_px) as usize;
     let mut rgb = vec![0.0f32; plane * 3];
-    if crop.dimensions() == (side, side) {
+    if crop.dimensions() == (width_px, height_px) {
         for (d, &p) in rgb.iter_mut().zip(crop.as_raw()) {
             *d = f32::from(p);
         }
     } else {
-        resize_rgb_f32(crop, side, side, &mut rgb);
+        resize_rgb_f32(crop, width_px, height_px, &mut rgb);
     }
     // value·gain + offset = (value/255 − mean)/std, per channel.
     let gain: [f32; 3] = std::array::from_fn(|c| 1.0 / (255.0 * STD[c]));
@@ -93,6 +99,7 @@ impl MobileNetEmbedder {
             plans: Default::default(),
             states: Default::default(),
             max_batch,
+            input: (EMBEDDER_INPUT_SIDE, EMBEDDER_INPUT_SIDE),
             file: file.to_path_buf(),
         };
         // Build the single-crop plan now so that a broken graph fails at load time.
@@ -100,14 +107,44 @@ impl MobileNetEmbedder {
         Ok(embedder)
     }
 
+    /// Runs the network on inputs of `width_px`×`height_px` instead of 224×224 (builder).
+    ///
+    /// MobileNetV2 ends in a global average pool, so it takes any input size and still
+    /// gives 1280-d features; the arithmetic scales with the pixels. A person crop is about
+    /// twice as tall as wide, so e.g. 128×256 keeps its aspect ratio with 35 % fewer pixels
+    /// than 224×224. The features differ from the 224×224 ones: use one size for the
+    /// gallery, the positives and the queries alike. Sides must be multiples of 32 (the
+    /// network's total stride), from 32 to 1024.
+    pub fn with_input_size(mut self, width_px: u32, height_px: u32) -> Result<Self, EmbedError> {
+        for (name, value) in [("input width_px", width_px), ("input height_px", height_px)] {
+            if !(32..=1024).contains(&value) || value % 32 != 0 {
+                return Err(EmbedError::InvalidParam {
+                    name,
+                    value: value as usize,
+                });
+            }
+        }
+        self.input = (width_px, height_px);
+        self.plans.clear();
+        self.states.clear();
+        self.plan(1)?;
+        Ok(self)
+    }
+
+    /// The network input size (width, height) in pixels; 224×224 unless
+    /// [`Self::with_input_size`] changed it.
+    pub fn input_size(&self) -> (u32, u32) {
+        self.input
+    }
+
     /// The network as a typed (not yet optimised) tract model for batches of `n` crops:
-    /// every shape concrete (`[n, 3, 224, 224]` f32 in). Benches use it to compare
+    /// every shape concrete (`[n, 3, height, width]` f32 in, 224×224 by default). Benches use it to compare
     /// optimisation variants.
     pub fn typed_model(&self, n: usize) -> Result<TypedModel, EmbedError> {
-        let side = EMBEDDER_INPUT_SIDE as usize;
+        let (w, h) = (self.input.0 as usize, self.input.1 as usize);
         self.model
             .clone()
-            .with_input_fact(0, f32::fact([n, 3, side, side]).into())
+            .with_input_fact(0, f32::fact([n, 3, h, w]).into())
             .and_then(|m| m.into_typed())
             .map_err(|e| {
                 ModelError::Corrupt {
@@ -124,11 +161,11 @@ impl MobileNetEmbedder {
         if let Some(plan) = self.plans.get(&n) {
             return Ok(plan.clone());
         }
-        let side = EMBEDDER_INPUT_SIDE as usize;
+        let (w, h) = (self.input.0 as usize, self.input.1 as usize);
         let plan = self
             .model
             .clone()
-            .with_input_fact(0, f32::fact([n, 3, side, side]).into())
+            .with_input_fact(0, f32::fact([n, 3, h, w]).into())
             .and_then(|m| m.into_optimized())
             .and_then(|m| m.into_runnable())
             .map_err(|e| ModelError::Corrupt {
@@ -139,16 +176,16 @@ impl MobileNetEmbedder {
         Ok(plan)
     }
 
-    /// Runs the network on a preprocessed NCHW batch of `n` inputs and returns the raw
-    /// (not normalised) 1280-d features of each.
+    /// Runs the network on a preprocessed NCHW batch of `n` inputs of [`Self::input_size`]
+    /// and returns the raw (not normalised) 1280-d features of each.
     pub fn run_tensor(&mut self, data: Vec<f32>, n: usize) -> Result<Vec<Vec<f32>>, EmbedError> {
         let plan = self.plan(n)?;
-        let side = EMBEDDER_INPUT_SIDE as usize;
+        let (w, h) = (self.input.0 as usize, self.input.1 as usize);
         let inference = |reason: String| ModelError::Inference {
             file: self.file.clone(),
             reason,
         };
-        let input = tract_ndarray::Array4::from_shape_vec((n, 3, side, side), data)
+        let input = tract_ndarray::Array4::from_shape_vec((n, 3, h, w), data)
             .map_err(|e| inference(format!("input tensor: {e}")))?;
         let state = match self.states.entry(n) {
             std::collections::btree_map::Entry::Occupied(e) => e.into_mut(),
@@ -199,12 +236,13 @@ impl AppearanceEmbedder for MobileNetEmbedder {
                 });
             }
         }
-        let per = 3 * (EMBEDDER_INPUT_SIDE * EMBEDDER_INPUT_SIDE) as usize;
+        let (w, h) = self.input;
+        let per = 3 * (w * h) as usize;
         let mut out = Vec::with_capacity(crops.len());
         for (chunk_index, chunk) in crops.chunks(self.max_batch).enumerate() {
             let mut data = vec![0.0f32; per * chunk.len()];
             for (crop, slot) in chunk.iter().zip(data.chunks_exact_mut(per)) {
-                preprocess_embedder(crop, slot);
+                preprocess_embedder_sized(crop, w, h, slot);
             }
             for (i, raw) in self.run_tensor(data, chunk.len())?.into_iter().enumerate() {
                 let index = chunk_index * self.max_batch + i;

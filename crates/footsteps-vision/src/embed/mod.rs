@@ -9,7 +9,10 @@ mod crop;
 mod mobilenet;
 
 pub use crop::{CropError, crop_box};
-pub use mobilenet::{EMBEDDER_INPUT_SIDE, EMBEDDING_DIM, MobileNetEmbedder, preprocess_embedder};
+pub use mobilenet::{
+    EMBEDDER_INPUT_SIDE, EMBEDDING_DIM, MobileNetEmbedder, preprocess_embedder,
+    preprocess_embedder_sized,
+};
 
 use footsteps_core::RgbImage;
 

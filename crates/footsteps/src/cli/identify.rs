@@ -40,6 +40,9 @@ pub struct IdentifyArgs {
     /// Detector score threshold.
     #[arg(long, default_value_t = 0.5)]
     pub threshold: f32,
+    /// Embedder input size `WxH` in pixels (multiples of 32; see `footsteps reid`).
+    #[arg(long, default_value = "224x224")]
+    pub embedder_size: String,
     /// Print one JSON document instead of a table.
     #[arg(long)]
     pub json: bool,
@@ -81,7 +84,8 @@ pub fn run(args: IdentifyArgs) -> anyhow::Result<()> {
                 "no --gallery given and the workspace (with testdata/vision/gallery) was not found",
             )?,
     };
-    let mut embedder = MobileNetEmbedder::new(1)?;
+    let (width, height) = super::reid::parse_embedder_size(&args.embedder_size)?;
+    let mut embedder = MobileNetEmbedder::new(1)?.with_input_size(width, height)?;
     let gallery = Gallery::from_dir(&gallery_dir, &mut embedder)?;
     let knn = KnnRecogniser::new(KnnParams::default(), gallery)?;
     let params = IdentifierParams {

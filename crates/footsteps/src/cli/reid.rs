@@ -30,9 +30,24 @@ pub struct ReidArgs {
     /// Seed of the gallery sampling.
     #[arg(long, default_value_t = 7)]
     pub seed: u64,
+    /// Embedder input size `WxH` in pixels (multiples of 32). 224x224 is the network's
+    /// own; 128x256 or 96x192 keep a person crop's shape and cost 35 % or 63 % less
+    /// (same accuracy on ccf_test).
+    #[arg(long, default_value = "224x224")]
+    pub embedder_size: String,
     /// Print one JSON document instead of a table.
     #[arg(long)]
     pub json: bool,
+}
+
+/// Parses an embedder input size `WxH` (e.g. `128x256`).
+pub(crate) fn parse_embedder_size(text: &str) -> anyhow::Result<(u32, u32)> {
+    let parsed = text
+        .split_once(['x', 'X'])
+        .and_then(|(w, h)| Some((w.trim().parse().ok()?, h.trim().parse().ok()?)));
+    parsed.ok_or_else(|| {
+        anyhow::anyhow!("--embedder-size is WxH in pixels (e.g. 128x256), got {text:?}")
+    })
 }
 
 /// One query's answer.
@@ -44,6 +59,7 @@ struct QueryOut {
     leader_probability: f64,
 }
 
+/// The queries as files: folders are replaced by the images in them.
 fn expand(queries: &[PathBuf]) -> anyhow::Result<Vec<PathBuf>> {
     let mut files = Vec::new();
     for q in queries {
@@ -75,7 +91,8 @@ fn embed_dir(dir: &Path, embedder: &mut MobileNetEmbedder) -> anyhow::Result<Vec
 /// Runs `footsteps reid`.
 pub fn run(args: ReidArgs) -> anyhow::Result<()> {
     footsteps_vision::models::ensure_models()?;
-    let mut embedder = MobileNetEmbedder::new(1)?;
+    let (width, height) = parse_embedder_size(&args.embedder_size)?;
+    let mut embedder = MobileNetEmbedder::new(1)?.with_input_size(width, height)?;
     let gallery = Gallery::from_dir(&args.negatives, &mut embedder)?;
     let params = KnnParams {
         k: args.k,
