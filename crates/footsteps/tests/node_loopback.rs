@@ -42,13 +42,14 @@ use ros2_client::{Name, NodeName, NodeOptions};
 /// Set in the re-run inside the network namespace.
 const NETNS_ENV: &str = "FOOTSTEPS_NODE_TEST_IN_NETNS";
 
-/// The domain of test number `k`. Inside a private namespace nothing else can be on it;
-/// on the shared loopback the process id spreads concurrent runs over 40 domains.
+/// The domain of test number `k` (0..5). Inside a private namespace nothing else can be
+/// on it; on the shared loopback the process id spreads concurrent runs of this binary
+/// over 16 disjoint blocks of 5 domains (150..=229).
 fn domain_id(k: u16) -> u16 {
     if std::env::var_os(NETNS_ENV).is_some() {
         70 + k
     } else {
-        150 + 2 * (std::process::id() % 40) as u16 + k
+        150 + 5 * (std::process::id() % 16) as u16 + k
     }
 }
 
