@@ -117,6 +117,17 @@ pub fn run(args: NodePlayerArgs) -> anyhow::Result<()> {
     if !(args.speed.is_finite() && args.speed > 0.0) {
         bail!("--speed must be finite and positive, got {}", args.speed);
     }
+    if !(args.wait_s.is_finite() && args.wait_s > 0.0) {
+        bail!("--wait-s must be finite and positive, got {}", args.wait_s);
+    }
+    for (flag, value) in [
+        ("--duration", args.duration),
+        ("--linger", Some(args.linger)),
+    ] {
+        if value.is_some_and(|v| !(v.is_finite() && v >= 0.0)) {
+            bail!("{flag} must be finite and non-negative, got {value:?}");
+        }
+    }
     let scenario = Scenario::load(&args.scenario)
         .with_context(|| format!("loading {}", args.scenario.display()))?;
     let seed = args.seed.unwrap_or(scenario.seed);
