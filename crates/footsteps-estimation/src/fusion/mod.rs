@@ -19,7 +19,7 @@
 //! | `LidarOnly` | a cluster in the gate, no agreeing camera point (leader outside the camera cone, no box, or a box on someone else) | `Fused` / `CameraOnly` / `Coasting` | as above |
 //! | `CameraOnly` | no cluster in the gate, the camera point is within max(`camera_gate_m`, gate) of the prediction | `Fused` / `LidarOnly` / `Coasting` | as above |
 //! | `Coasting` | neither sensor: the prediction is carried on, the gate grows by `gate_growth_m_per_s` (by `max_speed_m_s` while the track has fewer than two measurements, so no velocity yet) | any tracking state / `Lost` | a measurement in the gate / `lost_timeout_s` since the last accepted measurement |
-//! | `Lost` | the track is dropped | `Fused` | re-acquisition: the same agreement test as Bootstrap |
+//! | `Lost` | the track is dropped | `Fused` | re-acquisition: the same agreement test as Bootstrap, out to `reacquire_max_range_m` |
 //!
 //! The camera point is the leader's box centre with depth, projected to ⟨L⟩ (see
 //! [`crate::camera`]); it is trusted only inside the gate, so a box that jumped to
@@ -402,11 +402,14 @@ impl LeaderFusion {
         out: &mut FusionOutput,
     ) {
         let p = self.params;
+        let max_range = if self.state == FusionState::Lost {
+            p.reacquire_max_range_m.max(p.bootstrap_max_range_m)
+        } else {
+            p.bootstrap_max_range_m
+        };
         let matched = camera.and_then(|z| {
             nearest(input.clusters_in_lidar, z, p.match_distance_m).filter(|&(_, c)| {
-                c.x > 0.0
-                    && c.norm() <= p.bootstrap_max_range_m
-                    && c.angle().abs() <= p.bootstrap_half_angle_rad
+                c.x > 0.0 && c.norm() <= max_range && c.angle().abs() <= p.bootstrap_half_angle_rad
             })
         });
         let Some((index, cluster)) = matched else {
@@ -496,13 +499,19 @@ impl LeaderFusion {
         // The camera point counts only inside its gate; then the in-gate cluster that
         // agrees with it wins, else the in-gate cluster nearest the prediction.
         let camera_gate = gate.max(p.camera_gate_m);
-        let camera_ok = camera.filter(|z| z.distance(prediction) <= camera_gate);
+        // A person refused earlier stays out of the association while still in view, for
+        // the camera point as for the clusters.
+        let excluded = self.carry_impostor(lidar_from_prev, dt, input);
+        let near_impostor = |z: Point2| {
+            self.impostor
+                .is_some_and(|imp| imp.position.distance(z) <= p.gate_base_m)
+        };
+        let camera_ok =
+            camera.filter(|z| z.distance(prediction) <= camera_gate && !near_impostor(*z));
         // Among the in-gate clusters that agree with the camera, the one nearest the
         // prediction: the camera vouches for identity, but its depth is biased towards
         // the body's front and noisier than the LIDAR, so it must not pick between two
         // agreeing clusters (a crossing pedestrian's leg paired with one of the leader's).
-        // A person refused earlier stays out of the association while still in view.
-        let excluded = self.carry_impostor(lidar_from_prev, dt, input);
         let agreeing = camera_ok.and_then(|z| {
             nearest_where(input.clusters_in_lidar, prediction, gate, |i, c| {
                 Some(i) != excluded && c.distance(z) <= p.match_distance_m
@@ -517,16 +526,15 @@ impl LeaderFusion {
             (None, None, Some(z)) => (FusionState::CameraOnly, Some(z), None),
             (None, None, None) => (FusionState::Coasting, None, None),
         };
-        // After a long hidden spell a cluster in the (grown) gate must first prove that
-        // it moves like the leader; until then the track coasts.
+        // After a long hidden spell a cluster (or a camera point) in the grown gate must
+        // first prove that it moves like the leader; until then the track coasts.
         let mut pending = false;
         // Only a track with an established velocity can judge another's (10 matches:
         // the velocity filter has settled).
         if unseen_s >= p.reassociation_after_s
             && track.matches >= 10
-            && let Some(cluster) = measurement.filter(|c| {
-                index.is_some() && c.distance(prediction) > p.reassociation_free_radius_m
-            })
+            && let Some(cluster) =
+                measurement.filter(|c| c.distance(prediction) > p.reassociation_free_radius_m)
         {
             match self.confirm_reappearing(lidar_from_prev, input.stamp, cluster, velocity) {
                 Reappearance::Leader => {}
@@ -684,7 +692,10 @@ impl LeaderFusion {
             },
         };
         let span = stamp.secs_since(seen.first_stamp);
-        if seen.scans < p.reassociation_min_scans.max(1) || span <= 0.0 {
+        if seen.scans < p.reassociation_min_scans.max(1)
+            || span <= 0.0
+            || span < p.reassociation_min_span_s
+        {
             self.reappearing = Some(seen);
             return Reappearance::Pending;
         }

@@ -17,6 +17,11 @@ pub struct FusionParams {
     pub bootstrap_max_gap_s: f64,
     /// Farthest range (m) at which the leader may be elected, default 4.0.
     pub bootstrap_max_range_m: f64,
+    /// Farthest range (m) at which a lost leader may be re-acquired, default 8.0: the
+    /// leader who walked on while hidden (behind a door, round a corner) waits farther
+    /// away than the bootstrap's arm's length; the camera–cluster agreement over
+    /// `bootstrap_min_matches` scans still decides.
+    pub reacquire_max_range_m: f64,
     /// Half-angle (rad) of the cone in front of the LIDAR where the leader must stand to
     /// be elected, default 0.6 (≈34°, about the camera's half field of view).
     pub bootstrap_half_angle_rad: f64,
@@ -62,6 +67,12 @@ pub struct FusionParams {
     /// Scans a re-appearing cluster must be seen on, each within `gate_base_m` of the
     /// previous sighting, before its velocity is judged, default 3 (0.15 s at 20 Hz).
     pub reassociation_min_scans: u32,
+    /// Shortest time (s) between the first and the latest sighting of a re-appearing
+    /// cluster before its velocity is judged, default 0.3. A person stepping out from
+    /// behind furniture is seen in part at first, so their centroid slides along the
+    /// body by 0.1–0.2 m over the first scans: over 0.1 s that alone reads as 2 m/s,
+    /// over 0.3 s as well under the velocity gap.
+    pub reassociation_min_span_s: f64,
     /// Largest difference (m/s) between a re-appearing cluster's own velocity and the
     /// track's for it to be taken as the leader, default 1.2. A person crossing or
     /// passing the other way moves at ≈2 m/s relative to the leader; the leader turning
@@ -79,6 +90,7 @@ impl Default for FusionParams {
             bootstrap_min_duration_s: 0.5,
             bootstrap_max_gap_s: 0.3,
             bootstrap_max_range_m: 4.0,
+            reacquire_max_range_m: 8.0,
             bootstrap_half_angle_rad: 0.6,
             match_distance_m: 0.5,
             gate_base_m: 0.45,
@@ -93,6 +105,7 @@ impl Default for FusionParams {
             reassociation_after_s: 0.4,
             reassociation_free_radius_m: 0.25,
             reassociation_min_scans: 3,
+            reassociation_min_span_s: 0.3,
             reassociation_max_velocity_gap_m_s: 1.2,
             impostor_memory_s: 1.5,
         }
@@ -104,6 +117,7 @@ impl FusionParams {
     pub fn validate(&self) -> Result<(), FusionError> {
         let positive = [
             ("bootstrap_max_range_m", self.bootstrap_max_range_m),
+            ("reacquire_max_range_m", self.reacquire_max_range_m),
             ("bootstrap_half_angle_rad", self.bootstrap_half_angle_rad),
             ("match_distance_m", self.match_distance_m),
             ("gate_base_m", self.gate_base_m),
@@ -127,6 +141,7 @@ impl FusionParams {
             ("bootstrap_max_gap_s", self.bootstrap_max_gap_s),
             ("gate_growth_m_per_s", self.gate_growth_m_per_s),
             ("reassociation_after_s", self.reassociation_after_s),
+            ("reassociation_min_span_s", self.reassociation_min_span_s),
             (
                 "reassociation_free_radius_m",
                 self.reassociation_free_radius_m,

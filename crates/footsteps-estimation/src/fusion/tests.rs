@@ -377,6 +377,82 @@ fn a_hidden_leader_reappearing_on_course_is_confirmed() {
         }
         secs += 0.05;
     }
-    assert_eq!(confirmed_after, Some(2), "three sightings, then the leader");
+    // Sightings every 0.05 s: the seventh spans the 0.3 s the velocity is judged over.
+    assert_eq!(confirmed_after, Some(6), "seven sightings, then the leader");
     assert_eq!(fsm.stats().reassociations_refused, 0);
+}
+
+/// A leader who walked on while hidden waits farther away than the bootstrap's arm's
+/// length: after a loss they are re-acquired out to `reacquire_max_range_m`, while a
+/// fresh bootstrap still takes only someone within `bootstrap_max_range_m`.
+#[test]
+fn a_lost_leader_is_reacquired_farther_away_than_a_bootstrap_elects() {
+    let far = Point2::new(6.0, 0.2);
+    let mut fresh = LeaderFusion::new(FusionParams::default()).unwrap();
+    for k in 0..20 {
+        still(&mut fresh, 0.1 * k as f64, &[far], Some(far));
+    }
+    assert_eq!(fresh.state(), FusionState::Bootstrap);
+
+    let (mut fsm, mut secs) = bootstrapped(Point2::new(1.5, 0.0));
+    while fsm.state() != FusionState::Lost {
+        still(&mut fsm, secs, &[], None);
+        secs += 0.1;
+        assert!(secs < 10.0, "the hidden leader was never lost");
+    }
+    for _ in 0..8 {
+        still(&mut fsm, secs, &[far], Some(far));
+        secs += 0.1;
+    }
+    assert_eq!(fsm.state(), FusionState::Fused);
+    assert!(fsm.leader_in_lidar().unwrap().distance(far) < 1e-9);
+    // Beyond the re-acquisition range nobody is taken.
+    let (mut fsm, mut secs) = bootstrapped(Point2::new(1.5, 0.0));
+    while fsm.state() != FusionState::Lost {
+        still(&mut fsm, secs, &[], None);
+        secs += 0.1;
+    }
+    let too_far = Point2::new(9.0, 0.0);
+    for _ in 0..8 {
+        still(&mut fsm, secs, &[too_far], Some(too_far));
+        secs += 0.1;
+    }
+    assert_eq!(fsm.state(), FusionState::Lost);
+}
+
+/// A person refused as an impostor stays refused when the camera's box lands on them:
+/// the camera point near the impostor does not make the track camera-only on them.
+#[test]
+fn a_camera_point_on_a_refused_impostor_is_not_taken() {
+    let (mut fsm, mut secs) = bootstrapped(Point2::new(2.0, 0.0));
+    let t0 = secs;
+    let leader_at = |t: f64| Point2::new(2.0 + 1.0 * t, 0.0);
+    while secs - t0 < 2.0 {
+        still(&mut fsm, secs, &[leader_at(secs - t0)], None);
+        secs += 0.05;
+    }
+    let hidden_from = secs - t0;
+    // A crosser enters the grown gate while the leader is hidden and is refused.
+    let crosser_at = |tau: f64| Point2::new(4.7, -1.0 + 1.2 * (tau - 0.3));
+    let mut refused_at = None;
+    while secs - t0 < hidden_from + 1.5 {
+        let tau = secs - t0 - hidden_from;
+        still(&mut fsm, secs, &[crosser_at(tau)], None);
+        if refused_at.is_none() && fsm.stats().reassociations_refused > 0 {
+            refused_at = Some(tau);
+        }
+        secs += 0.05;
+    }
+    assert!(refused_at.is_some(), "the crosser was never refused");
+    // The crosser walks on, now also boxed by the camera (the box slid onto them).
+    let tau_end = hidden_from + 2.0;
+    while secs - t0 < tau_end {
+        let tau = secs - t0 - hidden_from;
+        let crosser = crosser_at(tau);
+        let out = still(&mut fsm, secs, &[crosser], Some(crosser));
+        assert_ne!(out.measurement_in_lidar, Some(crosser), "at τ = {tau}");
+        assert_ne!(out.state, FusionState::CameraOnly, "at τ = {tau}");
+        assert_ne!(out.state, FusionState::Fused, "at τ = {tau}");
+        secs += 0.05;
+    }
 }
