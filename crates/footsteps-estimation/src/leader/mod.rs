@@ -8,6 +8,7 @@
 //!  LaserScan ──▶ on_scan:
 //!      cluster (cluster.rs) ─▶ person candidates in ⟨L_k⟩
 //!      localise (MapLocalizer, or dead reckoning) ─▶ world_from_robot
+//!      with a map: candidates whose returns lie on its walls (a pillar) are dropped
 //!      prior = GPB1 predicted to the scan, through lidar_from_world ─▶ ⟨L_k⟩
 //!      fusion FSM (motion L_{k−1}→L_k from odometry, gate, state) ─▶ measurement in ⟨L_k⟩
 //!      world_from_robot · robot_from_lidar · measurement ─▶ GPB1 update in ⟨W⟩
@@ -28,12 +29,14 @@
 #[allow(clippy::unwrap_used)]
 mod tests;
 
-use crate::cluster::{ClusterError, ClusterOutput, ClusterParams, LaserClusterer};
+use crate::cluster::{ClusterError, ClusterOutput, ClusterParams, LaserClusterer, Object};
 use crate::filter::{FilterError, LeaderEstimate, LeaderFilter, LeaderFilterParams};
 use crate::fusion::{
     FusionError, FusionInput, FusionOutput, FusionParams, FusionState, FusionStats, LeaderFusion,
 };
-use crate::localization::{LocalizationError, LocalizationStats, LocalizationUpdate, MapLocalizer};
+use crate::localization::{
+    LocalizationError, LocalizationStats, LocalizationUpdate, MapLocalizer, SignedDistanceField,
+};
 use footsteps_core::{LaserScan, MessageError, Odometry, Point2, Pose2, Timestamp, unicycle_step};
 use nalgebra::Matrix2;
 use thiserror::Error;
@@ -97,6 +100,12 @@ pub struct LeaderTrackerParams {
     pub max_odometry_extrapolation_s: f64,
     /// Whether the world filter's prediction centres the fusion gate, default true.
     pub use_filter_prior: bool,
+    /// With a map localiser, a person candidate whose returns lie on average within this
+    /// distance (m) of the map's walls is the map's own structure (a pillar, a table leg)
+    /// and not a person, default 0.06: a leg's surface is rarely this close to a wall,
+    /// while returns off a mapped surface sit within the scan noise plus the localisation
+    /// error of it. 0 keeps every candidate.
+    pub map_structure_distance_m: f64,
 }
 
 impl Default for LeaderTrackerParams {
@@ -110,6 +119,7 @@ impl Default for LeaderTrackerParams {
             max_camera_age_s: 0.15,
             max_odometry_extrapolation_s: 0.2,
             use_filter_prior: true,
+            map_structure_distance_m: 0.06,
         }
     }
 }
@@ -231,6 +241,14 @@ impl LeaderTracker {
             if !(value.is_finite() && value > 0.0) {
                 return Err(FusionError::InvalidParameter { name, value }.into());
             }
+        }
+        let structure = params.map_structure_distance_m;
+        if !(structure.is_finite() && structure >= 0.0) {
+            return Err(FusionError::InvalidParameter {
+                name: "map_structure_distance_m",
+                value: structure,
+            }
+            .into());
         }
         Ok(Self {
             params,
@@ -371,10 +389,6 @@ impl LeaderTracker {
             });
         }
         let clusters: ClusterOutput = self.clusterer.cluster(scan)?;
-        let candidates: Vec<Point2> = clusters
-            .person_candidates()
-            .map(|o| o.centroid_in_lidar)
-            .collect();
         let odom_now = self.odometry_at(scan.stamp);
 
         // Localise on a copy so that a refused step leaves the tracker unchanged.
@@ -404,6 +418,28 @@ impl LeaderTracker {
             _ => Pose2::IDENTITY,
         };
         let world_from_lidar = world_from_robot * self.robot_from_lidar;
+        let structure = match &pose_source {
+            PoseSource::Map(localizer) if self.params.map_structure_distance_m > 0.0 => {
+                Some(localizer.field())
+            }
+            _ => None,
+        };
+        let candidates: Vec<Point2> = clusters
+            .person_candidates()
+            .filter(|o| {
+                structure.is_none_or(|field| {
+                    !on_map_structure(
+                        scan,
+                        &clusters,
+                        o,
+                        field,
+                        world_from_lidar,
+                        self.params.map_structure_distance_m,
+                    )
+                })
+            })
+            .map(|o| o.centroid_in_lidar)
+            .collect();
         let camera = match self.camera {
             Some((t, p)) if scan.stamp.secs_since(t).abs() <= self.params.max_camera_age_s => {
                 Some(p)
@@ -488,4 +524,44 @@ impl LeaderTracker {
             Some(odom.pose)
         }
     }
+}
+
+/// Whether the returns of `object` lie on average within `max_mean_m` of the map's walls:
+/// then it is mapped structure seen by the scan, not a person.
+fn on_map_structure(
+    scan: &LaserScan,
+    clusters: &ClusterOutput,
+    object: &Object,
+    field: &SignedDistanceField,
+    world_from_lidar: Pose2,
+    max_mean_m: f64,
+) -> bool {
+    let beams = scan.len();
+    let (mut sum, mut count) = (0.0, 0usize);
+    for index in std::iter::once(object.first_cluster).chain(object.second_cluster) {
+        let Some(cluster) = clusters.clusters.get(index) else {
+            continue;
+        };
+        // A cluster across the seam of a full-circle scan wraps round the last beam.
+        let span = if cluster.last_beam >= cluster.first_beam {
+            cluster.last_beam - cluster.first_beam + 1
+        } else {
+            beams - cluster.first_beam + cluster.last_beam + 1
+        };
+        for k in 0..span {
+            let beam = (cluster.first_beam + k) % beams.max(1);
+            let Some(&range) = scan.ranges.get(beam) else {
+                continue;
+            };
+            if !scan.is_valid_range(range) {
+                continue;
+            }
+            let angle = scan.angle(beam);
+            let r = f64::from(range);
+            let point = world_from_lidar * Point2::new(r * angle.cos(), r * angle.sin());
+            sum += field.distance(point).abs();
+            count += 1;
+        }
+    }
+    count > 0 && sum / count as f64 <= max_mean_m
 }

@@ -303,3 +303,112 @@ fn scans_before_the_first_odometry_do_not_anchor_the_localiser_at_the_identity()
         crate::localization::LocalizationStatus::Matched
     );
 }
+
+/// A pillar of the map is clustered like a person (a 0.2 m object), but its returns lie
+/// on the map's walls: with a map localiser it is not offered as a person candidate,
+/// while a real person standing 0.5 m from it still is.
+#[test]
+fn mapped_structure_is_not_a_person_candidate() {
+    use crate::localization::{LocalizerParams, MapLocalizer};
+    use footsteps_core::OccupancyGrid;
+    // A 6 m × 6 m walled room at 5 cm with a 0.2 m square pillar at (1.5..1.7, 0.9..1.1).
+    let (w, h) = (120u32, 120u32);
+    let cells = (0..w * h)
+        .map(|i| {
+            let (x, y) = (i % w, i / w);
+            let wall = x < 2 || y < 2 || x >= w - 2 || y >= h - 2;
+            let pillar = (90..94).contains(&x) && (78..82).contains(&y);
+            if wall || pillar { 100 } else { 0 }
+        })
+        .collect();
+    let grid = OccupancyGrid::new(0.05, Pose2::new(-3.0, -3.0, 0.0), w, h, cells).unwrap();
+    let pillar = (Point2::new(1.5, 0.9), Point2::new(1.7, 1.1));
+    let legs = person(Point2::new(1.6, 0.35));
+    let scan = |stamp| {
+        let n = 720;
+        let inc = std::f64::consts::TAU / n as f64;
+        let ranges = (0..n)
+            .map(|i| {
+                let d = Point2::from_angle(-std::f64::consts::PI + i as f64 * inc);
+                let axis = |v: f64| {
+                    if v.abs() > 1e-9 {
+                        2.9 / v.abs()
+                    } else {
+                        f64::INFINITY
+                    }
+                };
+                let mut r = axis(d.x).min(axis(d.y));
+                // Ray–box intersection (slabs).
+                let slab = |o: f64, lo: f64, hi: f64| {
+                    if o.abs() < 1e-12 {
+                        (f64::NEG_INFINITY, f64::INFINITY)
+                    } else {
+                        let (a, b) = (lo / o, hi / o);
+                        (a.min(b), a.max(b))
+                    }
+                };
+                let (x0, x1) = slab(d.x, pillar.0.x, pillar.1.x);
+                let (y0, y1) = slab(d.y, pillar.0.y, pillar.1.y);
+                let (near, far) = (x0.max(y0), x1.min(y1));
+                if near <= far && near > 0.0 {
+                    r = r.min(near);
+                }
+                for &c in &legs {
+                    let b = d.dot(c);
+                    let disc = b * b - (c.norm_squared() - 0.06 * 0.06);
+                    if disc >= 0.0 && b - disc.sqrt() > 0.0 {
+                        r = r.min(b - disc.sqrt());
+                    }
+                }
+                r as f32
+            })
+            .collect();
+        LaserScan {
+            stamp,
+            angle_min: -std::f64::consts::PI,
+            angle_increment: inc,
+            range_min: 0.1,
+            range_max: 12.0,
+            ranges,
+        }
+    };
+    let candidates = |structure_m: f64| {
+        let params = LeaderTrackerParams {
+            map_structure_distance_m: structure_m,
+            ..LeaderTrackerParams::default()
+        };
+        let loc = MapLocalizer::new(
+            &grid,
+            Pose2::IDENTITY,
+            Pose2::IDENTITY,
+            LocalizerParams::default(),
+        )
+        .unwrap();
+        let mut tr = LeaderTracker::with_localizer(params, Pose2::IDENTITY, loc).unwrap();
+        tr.on_odometry(&Odometry::new(t(0.0), Pose2::IDENTITY, Twist::ZERO))
+            .unwrap();
+        tr.on_scan(&scan(t(0.05))).unwrap().candidates_in_lidar
+    };
+    let near = |list: &[Point2], p: Point2| list.iter().any(|c| c.distance(p) < 0.2);
+    let pillar_centre = Point2::new(1.6, 1.0);
+    let person_centre = Point2::new(1.6, 0.35);
+    let unfiltered = candidates(0.0);
+    assert!(near(&unfiltered, pillar_centre), "{unfiltered:?}");
+    assert!(near(&unfiltered, person_centre), "{unfiltered:?}");
+    let filtered = candidates(LeaderTrackerParams::default().map_structure_distance_m);
+    assert!(!near(&filtered, pillar_centre), "{filtered:?}");
+    assert!(near(&filtered, person_centre), "{filtered:?}");
+}
+
+#[test]
+fn a_negative_map_structure_distance_is_refused() {
+    let params = LeaderTrackerParams {
+        map_structure_distance_m: -0.1,
+        ..LeaderTrackerParams::default()
+    };
+    let err = LeaderTracker::new(params, Pose2::IDENTITY, Pose2::IDENTITY).unwrap_err();
+    assert!(
+        err.to_string().contains("map_structure_distance_m"),
+        "{err}"
+    );
+}
