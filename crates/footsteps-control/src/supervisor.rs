@@ -51,6 +51,9 @@ pub enum LeaderStatus {
     /// The leader is tracked.
     #[default]
     Tracked,
+    /// The leader is out of sight but the estimator still holds the track (it coasts
+    /// on a prediction).
+    Hidden,
     /// The leader is lost (out of sight for longer than the estimator tolerates).
     Lost,
 }
@@ -90,8 +93,15 @@ pub struct SupervisorParams {
     /// disables the check (only for tests without a LIDAR).
     pub scan_timeout_s: f64,
     /// In follow mode, points within this arc length (m) of the path's end are the
-    /// leader's own legs and not obstacles, default 0.8.
+    /// leader's own legs and not obstacles, default 0.8. Only while the leader is seen:
+    /// a hidden or lost leader's legs are not in the scan, so whatever is there is an
+    /// obstacle.
     pub leader_exclusion_m: f64,
+    /// In follow mode, while the leader is hidden or lost, the robot closes up to this
+    /// arc length (m) behind the path's end, default 0.6 (the front of the footprint
+    /// plus the 0.3 m clearance): the footsteps are known free, and from where the
+    /// leader was last seen the sensors see round the thing that hid them.
+    pub hidden_follow_distance_m: f64,
     /// Alarm when the leader is farther along the path than this (m), default 4.0.
     pub alarm_distance_m: f64,
     /// The alarm goes off only below `alarm_distance_m − alarm_hysteresis_m`, default 0.5.
@@ -121,6 +131,7 @@ impl Default for SupervisorParams {
             obstacle_clear_s: 0.5,
             scan_timeout_s: 0.5,
             leader_exclusion_m: 0.8,
+            hidden_follow_distance_m: 0.6,
             alarm_distance_m: 4.0,
             alarm_hysteresis_m: 0.5,
             max_lateral_m: 0.75,
@@ -153,6 +164,10 @@ impl SupervisorParams {
                 self.alarm_hysteresis_m,
             ),
             ("SupervisorParams.hold_tolerance_m", self.hold_tolerance_m),
+            (
+                "SupervisorParams.hidden_follow_distance_m",
+                self.hidden_follow_distance_m,
+            ),
         ] {
             if !(value.is_finite() && value >= 0.0) {
                 return Err(ControlError::InvalidParameter {
@@ -523,9 +538,12 @@ impl Supervisor {
         }
 
         // 3. Obstacles in the corridor ahead.
+        let seen = input.leader == LeaderStatus::Tracked;
         if let Some(points) = input.scan_in_robot {
-            let s_end = if following {
+            let s_end = if following && seen {
                 length - p.leader_exclusion_m
+            } else if following {
+                length
             } else {
                 length + p.front_extent_m
             };
@@ -551,8 +569,10 @@ impl Supervisor {
         let scan_stale = scan_age_s > p.scan_timeout_s;
 
         // 4. Where the robot must be at rest, and how fast it may go.
-        let end_stop = if following {
+        let end_stop = if following && seen {
             length - p.speed.follow_distance_m
+        } else if following {
+            length - p.hidden_follow_distance_m.min(p.speed.follow_distance_m)
         } else {
             length
         };

@@ -430,3 +430,51 @@ fn a_lost_leader_raises_the_alarm_and_finding_it_near_switches_it_off() {
     // Losing the leader does not stop the robot: it keeps to the footsteps it has.
     assert!(run.twists[79].v > 0.0);
 }
+
+/// A hidden leader's footsteps are known free: the robot closes up to
+/// `hidden_follow_distance_m` behind the path's end to look round whatever hid them, and
+/// keeps the following distance while the leader is seen. Anything at the path's end is
+/// an obstacle then (no leader's legs to exclude).
+#[test]
+fn a_hidden_leader_is_approached_to_the_last_footstep_and_an_obstacle_there_stops_it() {
+    use footsteps_control::LeaderStatus;
+    let full = PiecewisePath::line(Pose2::IDENTITY, 60.0).unwrap();
+    let params = SupervisorParams {
+        scan_timeout_s: f64::INFINITY,
+        ..SupervisorParams::default()
+    };
+    let path = Prefix {
+        full: &full,
+        length: 5.0,
+    };
+    // `world` are obstacle points in ⟨W⟩, handed over in the robot frame each step.
+    let gap_after = |status: LeaderStatus, world: &[Point2]| {
+        let mut run = Loop::new(params, DriveMode::Follow, Pose2::IDENTITY);
+        // Long enough to creep up at the obstacle's slow speed.
+        for _ in 0..(25.0 / DT) as usize {
+            let scan: Vec<Point2> = world.iter().map(|&p| run.pose.inverse() * p).collect();
+            let mut input = run.input(Some(&path)).with_scan(&scan);
+            input.leader = status;
+            run.step_input(&input);
+        }
+        let s = run.sup.report().frenet.unwrap().s;
+        (5.0 - s, run.sup.state())
+    };
+    let (tracked, _) = gap_after(LeaderStatus::Tracked, &[]);
+    assert!((tracked - 1.5).abs() < 0.06, "tracked: {tracked} m behind");
+    for status in [LeaderStatus::Hidden, LeaderStatus::Lost] {
+        let (gap, state) = gap_after(status, &[]);
+        assert!((gap - 0.6).abs() < 0.06, "{status:?}: {gap} m behind");
+        assert_eq!(state, MotionState::Holding, "{status:?}");
+    }
+    // Something 0.3 m before the path's end, where a seen leader's legs are ignored.
+    let near_end = [Point2::new(4.7, 0.0), Point2::new(4.7, 0.1)];
+    let (gap, state) = gap_after(LeaderStatus::Tracked, &near_end);
+    assert!(
+        (gap - 1.5).abs() < 0.06,
+        "tracked: {gap} m behind, {state:?}"
+    );
+    let (gap, state) = gap_after(LeaderStatus::Hidden, &near_end);
+    assert_eq!(state, MotionState::Blocked);
+    assert!(gap > 0.6 + 0.3, "hidden: {gap} m behind");
+}
