@@ -28,7 +28,7 @@ pub use frames::Frame;
 pub use geometry::angle::{angle_diff, wrap_angle};
 pub use geometry::isometry3::{Isometry3, Point3};
 pub use geometry::point::Point2;
-pub use geometry::pose::Pose2;
+pub use geometry::pose::{Pose2, PoseTransform};
 pub use map::{OCCUPIED_THRESHOLD, OccupancyGrid};
 pub use messages::Message;
 pub use messages::camera::{CameraFrame, CameraIntrinsics, DepthImage};

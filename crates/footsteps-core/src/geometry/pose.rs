@@ -93,6 +93,48 @@ impl Pose2 {
     pub fn is_finite(self) -> bool {
         self.x.is_finite() && self.y.is_finite() && self.theta.is_finite()
     }
+
+    /// The same transform with its rotation's sine and cosine computed once, for applying
+    /// it to many points (a scan against a map): the results are bit for bit those of
+    /// [`Self::transform_point`] and [`Self::transform_vector`].
+    pub fn to_transform(self) -> PoseTransform {
+        let (sin, cos) = self.theta.sin_cos();
+        PoseTransform {
+            cos,
+            sin,
+            x: self.x,
+            y: self.y,
+        }
+    }
+}
+
+/// A [`Pose2`] ready to transform many points: rotation as cosine and sine, translation.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PoseTransform {
+    cos: f64,
+    sin: f64,
+    x: f64,
+    y: f64,
+}
+
+impl PoseTransform {
+    /// Applies the transform to a point, as [`Pose2::transform_point`].
+    #[inline]
+    pub fn transform_point(&self, point: Point2) -> Point2 {
+        Point2 {
+            x: self.cos * point.x - self.sin * point.y + self.x,
+            y: self.sin * point.x + self.cos * point.y + self.y,
+        }
+    }
+
+    /// Rotates a vector, as [`Pose2::transform_vector`].
+    #[inline]
+    pub fn transform_vector(&self, vector: Point2) -> Point2 {
+        Point2 {
+            x: self.cos * vector.x - self.sin * vector.y,
+            y: self.sin * vector.x + self.cos * vector.y,
+        }
+    }
 }
 
 impl Mul for Pose2 {

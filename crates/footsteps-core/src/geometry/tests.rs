@@ -53,6 +53,15 @@ proptest! {
     }
 
     #[test]
+    fn precomputed_transform_is_bit_identical(a in pose(), p in point()) {
+        let t = a.to_transform();
+        let (q, r) = (t.transform_point(p), a.transform_point(p));
+        prop_assert_eq!((q.x.to_bits(), q.y.to_bits()), (r.x.to_bits(), r.y.to_bits()));
+        let (q, r) = (t.transform_vector(p), a.transform_vector(p));
+        prop_assert_eq!((q.x.to_bits(), q.y.to_bits()), (r.x.to_bits(), r.y.to_bits()));
+    }
+
+    #[test]
     fn inverse_undoes_point_transform(a in pose(), p in point()) {
         prop_assert!((a.inverse() * (a * p)).distance(p) < 1e-9);
     }

@@ -50,8 +50,8 @@ impl LaserScan {
             .enumerate()
             .filter(|(_, r)| self.is_valid_range(**r))
             .map(|(i, &r)| {
-                let a = self.angle(i);
-                (i, Point2::new(r as f64 * a.cos(), r as f64 * a.sin()))
+                let (sin, cos) = self.angle(i).sin_cos();
+                (i, Point2::new(r as f64 * cos, r as f64 * sin))
             })
     }
 

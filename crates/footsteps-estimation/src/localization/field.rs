@@ -1,7 +1,7 @@
 //! The map as a signed distance field: how far a world point is from the nearest wall.
 
 use super::LocalizationError;
-use footsteps_core::{OccupancyGrid, Point2, Pose2};
+use footsteps_core::{OccupancyGrid, Point2, Pose2, PoseTransform};
 
 /// A stand-in for "infinitely far" in the squared-distance transform. Finite so that the
 /// lower-envelope arithmetic never meets `inf − inf`; large against any map's
@@ -20,8 +20,9 @@ const FAR_SQ: f64 = 1.0e12;
 #[derive(Debug, Clone)]
 pub struct SignedDistanceField {
     resolution_m: f64,
-    grid_from_world: Pose2,
+    grid_from_world: PoseTransform,
     world_from_grid: Pose2,
+    world_from_grid_rotation: PoseTransform,
     width: usize,
     height: usize,
     max_distance_m: f64,
@@ -83,8 +84,9 @@ impl SignedDistanceField {
             .collect();
         Ok(Self {
             resolution_m: grid.resolution_m,
-            grid_from_world: grid.world_from_grid.inverse(),
+            grid_from_world: grid.world_from_grid.inverse().to_transform(),
             world_from_grid: grid.world_from_grid,
+            world_from_grid_rotation: grid.world_from_grid.to_transform(),
             width,
             height,
             max_distance_m,
@@ -111,7 +113,7 @@ impl SignedDistanceField {
     /// The signed distance and its gradient (a world-frame vector, 1/m·m) at a world
     /// point. The gradient is zero outside the grid and where the field is clamped.
     pub fn distance_and_gradient(&self, point_in_world: Point2) -> (f64, Point2) {
-        let p = self.grid_from_world * point_in_world;
+        let p = self.grid_from_world.transform_point(point_in_world);
         // Continuous cell coordinates with integer values at cell centres.
         let u = p.x / self.resolution_m - 0.5;
         let v = p.y / self.resolution_m - 0.5;
@@ -135,7 +137,8 @@ impl SignedDistanceField {
         let dv = ((d01 - d00) * (1.0 - fu) + (d11 - d10) * fu) / self.resolution_m;
         (
             d,
-            self.world_from_grid.transform_vector(Point2::new(du, dv)),
+            self.world_from_grid_rotation
+                .transform_vector(Point2::new(du, dv)),
         )
     }
 }

@@ -60,8 +60,9 @@ pub(crate) fn align(
         let e_prior = Vector3::new(offset.x, offset.y, offset.theta);
         let mut g = j_prior.transpose() * (info_prior * e_prior);
         let (sin, cos) = pose.theta.sin_cos();
+        let world_from_robot = pose.to_transform();
         for &p in points_in_robot {
-            let q = pose * p;
+            let q = world_from_robot.transform_point(p);
             let (r, grad) = field.distance_and_gradient(q);
             if r.abs() >= s.outlier_distance_m {
                 continue;
@@ -88,8 +89,9 @@ pub(crate) fn align(
         }
     }
     let (mut inliers, mut sum_sq, mut counted) = (0usize, 0.0, 0usize);
+    let world_from_robot = pose.to_transform();
     for &p in points_in_robot {
-        let r = field.distance(pose * p);
+        let r = field.distance(world_from_robot.transform_point(p));
         if r.abs() < s.inlier_distance_m {
             inliers += 1;
         }

@@ -352,11 +352,11 @@ impl MapLocalizer {
         self.last_odom = Some((scan.stamp, odom_from_robot));
         let p = &self.params;
         self.points_in_robot.clear();
-        let robot_from_lidar = self.robot_from_lidar;
+        let robot_from_lidar = self.robot_from_lidar.to_transform();
         self.points_in_robot.extend(
             scan.valid_points()
                 .step_by(p.beam_stride)
-                .map(|(_, point_in_lidar)| robot_from_lidar * point_in_lidar),
+                .map(|(_, point_in_lidar)| robot_from_lidar.transform_point(point_in_lidar)),
         );
         let mut update = LocalizationUpdate {
             stamp: scan.stamp,

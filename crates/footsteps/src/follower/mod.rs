@@ -268,10 +268,12 @@ impl Follower {
         events: &mut Vec<FollowerEvent>,
     ) -> Result<Option<LeaderEstimate>, FollowerError> {
         let update = self.tracker.on_scan(scan)?;
-        let robot_from_lidar = self.params.mounting.robot_from_lidar;
+        let robot_from_lidar = self.params.mounting.robot_from_lidar.to_transform();
         self.scan_in_robot.clear();
-        self.scan_in_robot
-            .extend(scan.valid_points().map(|(_, p)| robot_from_lidar * p));
+        self.scan_in_robot.extend(
+            scan.valid_points()
+                .map(|(_, p)| robot_from_lidar.transform_point(p)),
+        );
         self.have_scan = true;
         self.world_from_robot_at_scan = update.world_from_robot;
         self.odom_at_last_scan = self.last_odom;
