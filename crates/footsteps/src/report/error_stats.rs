@@ -10,8 +10,10 @@ use serde::Serialize;
 
 /// Distance from `point` to the polyline `footsteps` (∞ for an empty polyline).
 ///
-/// `hint` is the segment index found for the previous query; the search walks from it
-/// over a window, so a forward-moving robot costs amortised O(1) per query.
+/// `hint` is the segment index found for the previous query; the search starts with a
+/// window around it (a forward-moving robot finds its segment there), and the rest of
+/// the polyline is then checked exactly but cheaply: a segment whose bounding box is
+/// already farther than the best distance is skipped without computing its distance.
 pub fn distance_to_polyline(point: Point2, footsteps: &[Point2], hint: &mut usize) -> f64 {
     match footsteps.len() {
         0 => return f64::INFINITY,
@@ -21,40 +23,54 @@ pub fn distance_to_polyline(point: Point2, footsteps: &[Point2], hint: &mut usiz
     let segments = footsteps.len() - 1;
     let start = (*hint).min(segments - 1);
     // A window wide enough to cover the robot's lag behind the leader on a corridor
-    // that doubles back; the full scan below catches anything outside it.
+    // that doubles back; the pruned scan below catches anything outside it.
     let window = 400usize;
     let lo = start.saturating_sub(window);
     let hi = (start + window).min(segments);
-    let (mut best, mut best_i) = (f64::INFINITY, start);
+    let (mut best_sq, mut best_i) = (f64::INFINITY, start);
     for i in lo..hi {
-        let d = distance_to_segment(point, footsteps[i], footsteps[i + 1]);
-        if d < best {
-            best = d;
+        let d_sq = squared_distance_to_segment(point, footsteps[i], footsteps[i + 1]);
+        if d_sq < best_sq {
+            best_sq = d_sq;
             best_i = i;
         }
     }
-    if lo > 0 || hi < segments {
-        for i in (0..lo).chain(hi..segments) {
-            let d = distance_to_segment(point, footsteps[i], footsteps[i + 1]);
-            if d < best {
-                best = d;
-                best_i = i;
-            }
+    for i in (0..lo).chain(hi..segments) {
+        let (a, b) = (footsteps[i], footsteps[i + 1]);
+        let dx = (a.x.min(b.x) - point.x)
+            .max(point.x - a.x.max(b.x))
+            .max(0.0);
+        let dy = (a.y.min(b.y) - point.y)
+            .max(point.y - a.y.max(b.y))
+            .max(0.0);
+        if dx * dx + dy * dy >= best_sq {
+            continue;
+        }
+        let d_sq = squared_distance_to_segment(point, a, b);
+        if d_sq < best_sq {
+            best_sq = d_sq;
+            best_i = i;
         }
     }
     *hint = best_i;
-    best
+    best_sq.sqrt()
 }
 
 /// Distance from `p` to the segment `a`–`b`.
 pub fn distance_to_segment(p: Point2, a: Point2, b: Point2) -> f64 {
+    squared_distance_to_segment(p, a, b).sqrt()
+}
+
+/// Squared distance from `p` to the segment `a`–`b` (comparisons need no square root).
+fn squared_distance_to_segment(p: Point2, a: Point2, b: Point2) -> f64 {
     let ab = b - a;
     let len2 = ab.norm_squared();
-    if len2 == 0.0 {
-        return p.distance(a);
-    }
-    let t = ((p - a).dot(ab) / len2).clamp(0.0, 1.0);
-    p.distance(a + ab * t)
+    let t = if len2 == 0.0 {
+        0.0
+    } else {
+        ((p - a).dot(ab) / len2).clamp(0.0, 1.0)
+    };
+    (p - (a + ab * t)).norm_squared()
 }
 
 /// Summary statistics of a sample of errors (m).
@@ -132,6 +148,37 @@ mod tests {
             distance_to_polyline(Point2::ORIGIN, &[], &mut hint),
             f64::INFINITY
         );
+    }
+
+    proptest::proptest! {
+        #![proptest_config(proptest::test_runner::Config { cases: 64, rng_algorithm: proptest::test_runner::RngAlgorithm::ChaCha, ..Default::default() })]
+
+        /// The windowed, pruned search finds the same distance as checking every segment,
+        /// whatever the hint, on walks long enough to leave the window (1000 segments).
+        #[test]
+        fn pruned_search_equals_brute_force(
+            steps in proptest::collection::vec((-0.3..0.3f64, -0.3..0.3f64), 1000..1200),
+            queries in proptest::collection::vec((-8.0..8.0f64, -8.0..8.0f64), 1..20),
+            start_hint in 0usize..2000,
+        ) {
+            let mut walk = vec![Point2::ORIGIN];
+            for (dx, dy) in steps {
+                let last = walk[walk.len() - 1];
+                walk.push(Point2::new(last.x + dx, last.y + dy));
+            }
+            let mut hint = start_hint;
+            for (x, y) in queries {
+                let p = Point2::new(x, y);
+                let brute = walk
+                    .windows(2)
+                    .map(|w| distance_to_segment(p, w[0], w[1]))
+                    .fold(f64::INFINITY, f64::min);
+                let fast = distance_to_polyline(p, &walk, &mut hint);
+                proptest::prop_assert!((fast - brute).abs() <= 1e-12, "{fast} vs {brute}");
+                let at_hint = distance_to_segment(p, walk[hint], walk[hint + 1]);
+                proptest::prop_assert!((at_hint - brute).abs() <= 1e-12);
+            }
+        }
     }
 
     #[test]
