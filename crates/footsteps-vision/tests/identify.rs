@@ -261,3 +261,67 @@ fn the_real_pipeline_follows_the_tennis_player() {
     assert!(sources.contains(&BoxSource::Detection));
     assert!(sources.contains(&BoxSource::Tracker));
 }
+
+/// Counts the crops it embeds, shared with the test through an `Arc`.
+struct CountingEmbedder(Arc<std::sync::atomic::AtomicUsize>);
+
+impl AppearanceEmbedder for CountingEmbedder {
+    fn dim(&self) -> usize {
+        3
+    }
+    fn embed(&mut self, crops: &[&RgbImage]) -> Result<Vec<Embedding>, EmbedError> {
+        self.0
+            .fetch_add(crops.len(), std::sync::atomic::Ordering::SeqCst);
+        ColourEmbedder.embed(crops)
+    }
+}
+
+#[test]
+fn following_embeds_only_the_boxes_it_must_judge() {
+    use std::sync::atomic::Ordering;
+    let count = Arc::new(std::sync::atomic::AtomicUsize::new(0));
+    let gallery = Gallery::from_embeddings(vec![
+        l2_normalised(vec![31.0, 31.0, 201.0]).unwrap(),
+        l2_normalised(vec![201.0, 201.0, 31.0]).unwrap(),
+    ])
+    .unwrap();
+    let knn = KnnRecogniser::new(
+        KnnParams {
+            k: 3,
+            ..KnnParams::default()
+        },
+        gallery,
+    )
+    .unwrap();
+    let params = IdentifierParams {
+        bootstrap_s: 1.0,
+        ..IdentifierParams::default()
+    };
+    let mut id =
+        LeaderIdentifier::new(params, knn, Box::new(CountingEmbedder(count.clone()))).unwrap();
+    for i in 0..=10 {
+        let people = vec![person(300.0, 100.0, RED), person(50.0, 60.0, BLUE)];
+        id.step_observations(&frame(0.1 * f64::from(i), people), None)
+            .unwrap();
+    }
+    // Bootstrap embeds every box: the leader's positives and the others' negatives.
+    assert_eq!(count.load(Ordering::SeqCst), 22);
+    assert_eq!(id.phase(), Phase::Following);
+    // A stranger beside the leader (judged: embedded) and one far away (outside the
+    // gate: not embedded).
+    let people = vec![
+        person(330.0, 100.0, GREEN),
+        person(305.0, 100.0, RED),
+        person(0.0, 150.0, BLUE),
+    ];
+    let est = id.step_observations(&frame(1.2, people), None).unwrap();
+    assert_eq!(est.candidates[0].verdict, Verdict::Stranger);
+    assert_eq!(est.candidates[2].verdict, Verdict::OutsideGate);
+    assert_eq!(count.load(Ordering::SeqCst), 24);
+    // The rejected stranger is not re-evaluated, so not embedded again: only the leader.
+    let people = vec![person(331.0, 100.0, GREEN), person(310.0, 100.0, RED)];
+    let est = id.step_observations(&frame(1.4, people), None).unwrap();
+    assert_eq!(est.candidates[0].verdict, Verdict::PreviouslyRejected);
+    assert_eq!(est.leader.unwrap().bbox.x, 310.0);
+    assert_eq!(count.load(Ordering::SeqCst), 25);
+}

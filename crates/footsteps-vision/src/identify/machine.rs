@@ -12,10 +12,13 @@ use crate::embed::{AppearanceEmbedder, Embedding, crop_box};
 use crate::reid::KnnRecogniser;
 use crate::track::ImageTracker;
 
-/// A box of a detection step with its embedding (when a crop was available).
-struct Input {
+/// A box of a detection step with the crop it can be embedded from, if any. Embeddings
+/// are computed only for the boxes a step must judge: every box while bootstrapping, only
+/// the gated-in and not previously rejected ones while following (the network costs tens
+/// of milliseconds per crop, the gate nothing).
+struct Input<'a> {
     bbox: BoxPx,
-    embedding: Option<Embedding>,
+    crop: Option<&'a RgbImage>,
 }
 
 /// Finds and follows the leader (see [`crate::identify`]).
@@ -170,17 +173,15 @@ impl LeaderIdentifier {
         for d in &detections {
             crops.push(crop_box(frame, d.bbox)?);
         }
-        let refs: Vec<&RgbImage> = crops.iter().collect();
-        let embeddings = self.embedder.embed(&refs)?;
-        let inputs = detections
+        let inputs: Vec<Input> = detections
             .iter()
-            .zip(embeddings)
-            .map(|(d, e)| Input {
+            .zip(&crops)
+            .map(|(d, crop)| Input {
                 bbox: d.bbox,
-                embedding: Some(e),
+                crop: Some(crop),
             })
             .collect();
-        let estimate = self.detection_step(stamp, inputs, prior)?;
+        let estimate = self.detection_step(stamp, &inputs, prior)?;
         self.tracker_frames = 0;
         self.tracking = false;
         if let (Some(leader), Some(tracker)) = (estimate.leader, self.tracker.as_mut()) {
@@ -204,26 +205,44 @@ impl LeaderIdentifier {
             .iter()
             .filter(|o| o.bbox.is_valid())
             .collect();
-        let with_crop: Vec<&RgbImage> = valid.iter().filter_map(|o| o.crop.as_deref()).collect();
-        let mut embeddings = self.embedder.embed(&with_crop)?.into_iter();
-        let inputs = valid
+        let inputs: Vec<Input> = valid
             .iter()
             .map(|o| Input {
                 bbox: o.bbox,
-                embedding: if o.crop.is_some() {
-                    embeddings.next()
-                } else {
-                    None
-                },
+                crop: o.crop.as_deref(),
             })
             .collect();
-        self.detection_step(observations.stamp, inputs, prior)
+        self.detection_step(observations.stamp, &inputs, prior)
+    }
+
+    /// Embeds, in one batch, the crops of the inputs that `wanted` selects; the result has
+    /// one entry per input (`None` where not wanted or without a crop).
+    fn embed_where(
+        &mut self,
+        inputs: &[Input],
+        wanted: impl Fn(usize) -> bool,
+    ) -> Result<Vec<Option<Embedding>>, IdentifyError> {
+        let chosen: Vec<(usize, &RgbImage)> = inputs
+            .iter()
+            .enumerate()
+            .filter(|(i, _)| wanted(*i))
+            .filter_map(|(i, input)| input.crop.map(|c| (i, c)))
+            .collect();
+        let crops: Vec<&RgbImage> = chosen.iter().map(|(_, c)| *c).collect();
+        let mut out: Vec<Option<Embedding>> = inputs.iter().map(|_| None).collect();
+        if crops.is_empty() {
+            return Ok(out);
+        }
+        for ((i, _), e) in chosen.iter().zip(self.embedder.embed(&crops)?) {
+            out[*i] = Some(e);
+        }
+        Ok(out)
     }
 
     fn detection_step(
         &mut self,
         stamp: Timestamp,
-        inputs: Vec<Input>,
+        inputs: &[Input],
         prior: Option<LeaderPrior>,
     ) -> Result<LeaderEstimate, IdentifyError> {
         match self.phase {
@@ -235,8 +254,9 @@ impl LeaderIdentifier {
     fn bootstrap_step(
         &mut self,
         stamp: Timestamp,
-        inputs: Vec<Input>,
+        inputs: &[Input],
     ) -> Result<LeaderEstimate, IdentifyError> {
+        let embeddings = self.embed_where(inputs, |_| true)?;
         let largest = inputs
             .iter()
             .enumerate()
@@ -251,7 +271,7 @@ impl LeaderIdentifier {
         let mut leader = None;
         for (i, input) in inputs.iter().enumerate() {
             let is_leader = Some(i) == largest;
-            if let Some(e) = &input.embedding {
+            if let Some(e) = &embeddings[i] {
                 if is_leader {
                     self.knn.add_positive(e, true)?;
                 } else {
@@ -296,7 +316,7 @@ impl LeaderIdentifier {
     fn following_step(
         &mut self,
         stamp: Timestamp,
-        inputs: Vec<Input>,
+        inputs: &[Input],
         prior: Option<LeaderPrior>,
     ) -> Result<LeaderEstimate, IdentifyError> {
         let t_ms = self
@@ -315,17 +335,25 @@ impl LeaderIdentifier {
             (None, Some(b)) => (Some(b.centre()), eq2),
             (None, None) => (None, f64::INFINITY),
         };
+        let gated_in: Vec<bool> = inputs
+            .iter()
+            .map(|input| centre.is_none_or(|c| inside_gate(&input.bbox, c, radius)))
+            .collect();
+        let previously_rejected: Vec<bool> = inputs
+            .iter()
+            .map(|input| self.was_rejected(&input.bbox))
+            .collect();
+        let embeddings = self.embed_where(inputs, |i| gated_in[i] && !previously_rejected[i])?;
         let mut candidates = Vec::with_capacity(inputs.len());
         let mut rejected_now = Vec::new();
         let mut accepted: Vec<(usize, f64)> = Vec::new();
-        for input in &inputs {
-            let gated_in = centre.is_none_or(|c| inside_gate(&input.bbox, c, radius));
-            let (verdict, probability) = if !gated_in {
+        for (i, input) in inputs.iter().enumerate() {
+            let (verdict, probability) = if !gated_in[i] {
                 (Verdict::OutsideGate, None)
-            } else if self.was_rejected(&input.bbox) {
+            } else if previously_rejected[i] {
                 rejected_now.push(input.bbox);
                 (Verdict::PreviouslyRejected, None)
-            } else if let Some(e) = &input.embedding {
+            } else if let Some(e) = &embeddings[i] {
                 let decision = self.knn.classify(e)?;
                 if decision.leader {
                     accepted.push((candidates.len(), decision.leader_probability));
@@ -352,7 +380,7 @@ impl LeaderIdentifier {
         if let Some((index, probability)) = best {
             candidates[index].verdict = Verdict::Leader;
             let bbox = candidates[index].bbox;
-            if let Some(e) = &inputs[index].embedding {
+            if let Some(e) = &embeddings[index] {
                 self.knn.add_positive(e, false)?;
             }
             self.last_box = Some(bbox);
