@@ -101,6 +101,13 @@ pub struct Follower {
     path_clock: Option<Timestamp>,
     /// The last position the path recorded.
     path_last: Option<Point2>,
+    /// The last filtered leader position in ⟨W⟩ while the track was held and healthy:
+    /// where the geometric recogniser looks for the leader after a loss.
+    last_leader_in_world: Option<Point2>,
+    /// The filter's predictions while the fusion coasts, not yet given to the path.
+    coasted: Vec<LeaderEstimate>,
+    /// The leader was lost: the next tracked position is bridged to the path's end.
+    bridge_pending: bool,
 }
 
 impl std::fmt::Debug for Follower {
@@ -158,6 +165,9 @@ impl Follower {
             people_frames: 0,
             path_clock: None,
             path_last: None,
+            last_leader_in_world: None,
+            coasted: Vec::new(),
+            bridge_pending: false,
         })
     }
 
@@ -246,12 +256,18 @@ impl Follower {
     }
 
     fn statuses(&self) -> (LeaderStatus, EstimatorStatus) {
-        let leader = if self.fusion_state == FusionState::Lost {
-            LeaderStatus::Lost
-        } else {
-            LeaderStatus::Tracked
+        let leader = match self.fusion_state {
+            FusionState::Lost => LeaderStatus::Lost,
+            FusionState::Coasting => LeaderStatus::Hidden,
+            _ => LeaderStatus::Tracked,
         };
-        let fault = self.last_update.as_ref().is_some_and(|u| u.fault);
+        // The world filter's fault stops the robot while the FSM still holds a track whose
+        // uncertainty has grown too large. Once the track is dropped (Lost) the filter
+        // only predicts a leader nobody sees, so its fault is certain and says nothing
+        // new: the robot then holds at the end of the footsteps with the alarm on (a
+        // planned stop that still respects obstacles) instead of braking at once.
+        let fault = self.fusion_state != FusionState::Lost
+            && self.last_update.as_ref().is_some_and(|u| u.fault);
         (
             leader,
             if fault {
@@ -278,23 +294,84 @@ impl Follower {
         self.world_from_robot_at_scan = update.world_from_robot;
         self.odom_at_last_scan = self.last_odom;
         let state = update.fusion.state;
-        if state != self.fusion_state {
+        let previous = self.fusion_state;
+        if state != previous {
             events.push(FollowerEvent::Fusion {
                 stamp: scan.stamp,
-                from: self.fusion_state,
+                from: previous,
                 to: state,
             });
             self.fusion_state = state;
         }
         let estimate = update.estimate;
+        if state == FusionState::Lost {
+            // Lost while coasting: the predictions are the best guess of where the leader
+            // walked out of sight.
+            for held in std::mem::take(&mut self.coasted) {
+                self.offer_to_path(held.stamp, &held)?;
+            }
+            self.bridge_pending = true;
+        }
         if let Some(estimate) = &estimate
             && state.is_tracking()
             && !estimate.fault
         {
-            self.offer_to_path(scan.stamp, estimate)?;
+            if state == FusionState::Coasting {
+                self.coasted.push(*estimate);
+            } else {
+                self.commit_coasted(estimate)?;
+                if std::mem::take(&mut self.bridge_pending) {
+                    self.bridge_to(estimate)?;
+                }
+                self.offer_to_path(scan.stamp, estimate)?;
+                self.last_leader_in_world = Some(estimate.position);
+            }
         }
         self.last_update = Some(update);
         Ok(estimate)
+    }
+
+    /// A measurement is back after a coasting spell: the held predictions join the path
+    /// if they led to it, else they are dropped.
+    fn commit_coasted(&mut self, measured: &LeaderEstimate) -> Result<(), FollowerError> {
+        let held = std::mem::take(&mut self.coasted);
+        let Some(last) = held.last() else {
+            return Ok(());
+        };
+        let ahead_s = measured.stamp.secs_since(last.stamp).max(0.0);
+        let pointed = last.position + last.velocity * ahead_s;
+        if pointed.distance(measured.position) <= self.params.path_coast_agreement_m {
+            for h in &held {
+                self.offer_to_path(h.stamp, h)?;
+            }
+        }
+        Ok(())
+    }
+
+    /// A leader re-acquired after a loss: a straight run of positions from the path's
+    /// last one to theirs, so that the LOESS, which lags its newest samples, reaches them
+    /// even if they now stand still and give the path nothing more.
+    fn bridge_to(&mut self, estimate: &LeaderEstimate) -> Result<(), FollowerError> {
+        let Some(from) = self.path_last else {
+            return Ok(());
+        };
+        let step = self.params.path_bridge_step_m;
+        let gap = from.distance(estimate.position);
+        if !(step > 0.0 && gap > 2.0 * step) {
+            return Ok(());
+        }
+        let count = (gap / step).floor() as usize;
+        for k in 1..count {
+            let f = k as f64 / count as f64;
+            let point = LeaderEstimate {
+                position: from + (estimate.position - from) * f,
+                // A walking speed, so that the standing filter lets the bridge through.
+                velocity: (estimate.position - from) * (1.0 / gap),
+                ..*estimate
+            };
+            self.offer_to_path(estimate.stamp, &point)?;
+        }
+        Ok(())
     }
 
     /// Offers a leader position to the path, stamped on the path clock: it advances by
@@ -415,7 +492,8 @@ impl Follower {
     }
 
     /// The geometric recogniser: the largest box while bootstrapping, afterwards the box
-    /// nearest the filter's prediction within the gate.
+    /// nearest the filter's prediction within the gate, and without a prediction (the
+    /// leader lost) the box nearest the leader's last known position.
     fn geometric_choice(
         &self,
         people: &PersonObservations,
@@ -430,7 +508,27 @@ impl Follower {
             None if self.fusion_state == FusionState::Bootstrap => {
                 usable.max_by(|a, b| a.0.area().total_cmp(&b.0.area()))
             }
-            None => None,
+            // Lost: the person nearest where the leader was last seen, so that the fusion
+            // can re-acquire them (it still needs several box–cluster agreements).
+            None => {
+                let last = self.last_leader_in_world?;
+                let world_from_lidar =
+                    self.tracker.world_from_robot() * self.params.mounting.robot_from_lidar;
+                let last_in_lidar = world_from_lidar.inverse() * last;
+                usable
+                    .filter_map(|(bbox, d)| {
+                        let p = box_to_lidar(
+                            &bbox,
+                            d + self.params.depth_to_body_centre_m,
+                            &people.intrinsics,
+                            lidar_from_camera,
+                        )?;
+                        let gap = p.distance(last_in_lidar);
+                        (gap <= self.params.geometric_reacquire_radius_m).then_some((bbox, d, gap))
+                    })
+                    .min_by(|a, b| a.2.total_cmp(&b.2))
+                    .map(|(bbox, d, _)| (bbox, d))
+            }
             Some(prior) => usable
                 .filter_map(|(bbox, d)| {
                     let p = box_to_lidar(

@@ -67,6 +67,10 @@ pub struct FollowerParams {
     /// Largest gap (m) between the camera's leader point and the filter's prediction for
     /// the geometric recogniser to accept a box. Default 0.7 m.
     pub geometric_gate_m: f64,
+    /// After the leader is lost, the geometric recogniser offers the box nearest the
+    /// leader's last known position within this distance (m), default 4.0: a leader
+    /// hidden for a few seconds (a closing door) walks on about that far.
+    pub geometric_reacquire_radius_m: f64,
     /// Speed (m/s) of the path clock. Default 1.0 m/s, a walking pace. The path's LOESS
     /// smooths x(t), y(t) over neighbouring samples in its time axis; the follower stamps
     /// each position it gives the path with a clock that advances by the distance from
@@ -90,6 +94,18 @@ pub struct FollowerParams {
     /// the path are not offered to it. Default 0.25 m: above a standing person's estimate
     /// jitter, below a stride, so the first step away is recorded again.
     pub path_standing_radius_m: f64,
+    /// While the fusion coasts (no sensor sees the leader) the filter's predictions are
+    /// held back from the path; when a measurement comes back within this distance (m)
+    /// of where they pointed, they were right and join the path, else they are dropped
+    /// and the path runs from the last seen position to the new one. Default 0.3 m: a
+    /// leader hidden behind a table while turning leaves the straight prediction by more.
+    /// A leader lost while coasting keeps them: they are the best guess of where the
+    /// leader walked (a door closing behind them).
+    pub path_coast_agreement_m: f64,
+    /// Spacing (m) of the straight bridge laid from the path's end to a leader
+    /// re-acquired after a loss, default 0.1: enough samples for the LOESS to reach the
+    /// leader even if they now stand still.
+    pub path_bridge_step_m: f64,
 }
 
 impl Default for FollowerParams {
@@ -114,10 +130,13 @@ impl Default for FollowerParams {
             depth_to_body_centre_m: 0.2,
             prior_radius_px: 80.0,
             geometric_gate_m: 0.7,
+            geometric_reacquire_radius_m: 4.0,
             path_clock_speed_m_s: 1.0,
             path_max_time_step_s: 0.5,
             path_standing_speed_m_s: 0.2,
             path_standing_radius_m: 0.25,
+            path_coast_agreement_m: 0.3,
+            path_bridge_step_m: 0.1,
         }
     }
 }

@@ -74,3 +74,84 @@ fn a_long_stop_leaves_the_path_straight_and_monotone() {
         path.length()
     );
 }
+
+/// Walks the leader along x from 1 m to `to` at 1.1 m/s (20 Hz), offering each estimate.
+fn walk(follower: &mut Follower, to: f64) -> f64 {
+    let mut t = 0.0;
+    let mut x = 1.0;
+    while x < to {
+        x += 1.1 * 0.05;
+        t += 0.05;
+        follower
+            .offer_to_path(Timestamp::from_secs_f64(t), &estimate(t, x, 1.1))
+            .unwrap();
+    }
+    t
+}
+
+/// Predictions made while the leader was hidden join the path only if the leader came
+/// back where they pointed: a prediction that ran off sideways (the leader turned behind
+/// a table) is dropped, one that was right is kept.
+#[test]
+fn coasted_predictions_join_the_path_only_when_the_leader_reappears_where_they_led() {
+    for (back_y, kept) in [(0.0, true), (0.8, false)] {
+        let mut follower =
+            Follower::new(FollowerParams::default(), Pose2::IDENTITY, None, None).unwrap();
+        let t0 = walk(&mut follower, 5.0);
+        let recorded_before = follower.reconstructor.recorder().recorded();
+        // 1 s of predictions straight on along x.
+        for k in 1..=20 {
+            let t = t0 + 0.05 * k as f64;
+            follower
+                .coasted
+                .push(estimate(t, 5.0 + 1.1 * 0.05 * k as f64, 1.1));
+        }
+        let t_back = t0 + 1.05;
+        let mut back = estimate(t_back, 5.0 + 1.1 * 1.05, 1.1);
+        back.position.y = back_y;
+        follower.commit_coasted(&back).unwrap();
+        assert!(follower.coasted.is_empty());
+        let recorded = follower.reconstructor.recorder().recorded() - recorded_before;
+        if kept {
+            assert!(recorded >= 15, "only {recorded} predictions recorded");
+        } else {
+            assert_eq!(recorded, 0, "predictions that led astray were recorded");
+        }
+    }
+}
+
+/// A leader re-acquired 4 m on, standing still, gives the path one position and then
+/// nothing (standing jitter is not offered): without a bridge the LOESS, which lags its
+/// newest samples, would never reach them; the bridge lays the straight run in between.
+#[test]
+fn a_leader_reacquired_far_on_is_bridged_to_the_path() {
+    let end_after = |bridge: bool| {
+        let mut follower =
+            Follower::new(FollowerParams::default(), Pose2::IDENTITY, None, None).unwrap();
+        let t0 = walk(&mut follower, 5.0);
+        let standing = estimate(t0 + 5.0, 9.0, 0.0);
+        if bridge {
+            follower.bridge_to(&standing).unwrap();
+        }
+        for k in 0..40 {
+            let mut e = standing;
+            e.stamp = standing.stamp.add_secs(0.05 * k as f64);
+            e.position.x += 0.01 * ((k as f64) * 1.3).sin();
+            follower.offer_to_path(e.stamp, &e).unwrap();
+        }
+        let last = *follower.waypoints().last().unwrap();
+        assert!(
+            follower.waypoints().iter().all(|w| w.y.abs() < 0.02),
+            "the bridge leaves the line"
+        );
+        last.x
+    };
+    let without = end_after(false);
+    let with = end_after(true);
+    assert!(
+        without < 6.0,
+        "the path reached {without} m without a bridge"
+    );
+    // Within the LOESS lag (10 samples of the 0.1 m bridge) plus a resampling step.
+    assert!(with > 7.5, "the bridged path ends at {with} m");
+}
