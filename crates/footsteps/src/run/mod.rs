@@ -246,6 +246,10 @@ pub fn run_pipeline_observed(
     .into_iter()
     .map(|s| (s.name().to_string(), stats.seconds_in(s)))
     .collect();
+    let walked_m = footsteps[1..]
+        .windows(2)
+        .map(|w| w[0].distance(w[1]))
+        .sum::<f64>();
     let report = score.finish(
         scenario.name.clone(),
         options.seed,
@@ -254,6 +258,7 @@ pub fn run_pipeline_observed(
         ErrorStats::from_errors(&errors),
         fusion_seconds,
         follower.path().map_or(0.0, |p| p.length()),
+        walked_m,
     );
     Ok(PipelineRun { report, traces })
 }

@@ -126,6 +126,11 @@ pub(super) struct Scorer {
     skipped: BTreeMap<String, usize>,
     timings: BTreeMap<String, Vec<f64>>,
     last_t: f64,
+    /// The fusion state after the last event.
+    fusion: footsteps_estimation::fusion::FusionState,
+    /// Length of the reconstructed path and of the leader's walk (m), set at the end.
+    taught_m: f64,
+    walked_m: f64,
 }
 
 fn kind_name(message: &Message) -> &'static str {
@@ -167,6 +172,9 @@ impl Scorer {
             skipped: BTreeMap::new(),
             timings: BTreeMap::new(),
             last_t: 0.0,
+            fusion: footsteps_estimation::fusion::FusionState::Bootstrap,
+            taught_m: 0.0,
+            walked_m: 0.0,
         }
     }
 
@@ -215,6 +223,7 @@ impl Scorer {
                 self.recoveries += 1;
             }
             let _ = from;
+            self.fusion = *to;
         }
         if let FollowerEvent::State { stamp, to, .. } = event {
             let now = stamp.as_secs_f64();
@@ -236,7 +245,11 @@ impl Scorer {
             .fold(f64::INFINITY, f64::min);
         self.identity.scans_with_estimate += 1;
         self.leader_sq_sum += to_leader * to_leader;
-        let on_pedestrian = to_pedestrian < 0.6 && to_leader > 1.0;
+        // On a pedestrian: near them and clearly nearer them than the leader. A companion
+        // walking half a metre beside the leader is never 1 m from them, so "far from the
+        // leader" alone would miss the track riding on the companion.
+        let on_pedestrian =
+            to_pedestrian < 0.6 && to_leader > 0.4 && to_leader > 2.0 * to_pedestrian;
         if on_pedestrian {
             self.identity.scans_on_pedestrian += 1;
             if !self.identity_on_pedestrian {
@@ -299,7 +312,10 @@ impl Scorer {
         error: ErrorStats,
         fusion_seconds: BTreeMap<String, f64>,
         path_length_m: f64,
+        leader_walked_m: f64,
     ) -> RunReport {
+        self.taught_m = path_length_m;
+        self.walked_m = leader_walked_m;
         *self
             .state_seconds
             .entry(self.state.name().to_string())
@@ -386,7 +402,20 @@ impl Scorer {
                 self.identity.switches == 0,
                 format!("{} identity switches", self.identity.switches),
             ),
-            ExpectedKind::TeachAndRepeat => (self.collisions.is_empty(), "taught".to_string()),
+            // The teach is good when the whole walk was followed: no collision, the
+            // leader still tracked at the end, and the path covers the walk (less the
+            // LOESS lag and the stretch before the robot's start).
+            ExpectedKind::TeachAndRepeat => (
+                self.collisions.is_empty()
+                    && self.fusion.is_tracking()
+                    && self.taught_m >= 0.8 * self.walked_m,
+                format!(
+                    "taught {:.1} m of the leader's {:.1} m walk, leader {} at the end",
+                    self.taught_m,
+                    self.walked_m,
+                    self.fusion.name()
+                ),
+            ),
         };
         ExpectedCheck {
             kind: format!("{:?}", e.kind),
