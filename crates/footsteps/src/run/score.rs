@@ -12,8 +12,9 @@ use std::collections::BTreeMap;
 /// How well the leader estimate stayed on the leader.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct IdentityScore {
-    /// Times the estimate moved from the leader onto a pedestrian (nearer a pedestrian
-    /// than 0.6 m and farther than 1 m from the leader).
+    /// Times the estimate moved from the leader onto a pedestrian (within 0.6 m of a
+    /// pedestrian, more than 0.4 m from the leader and over twice as far from the leader
+    /// as from the pedestrian).
     pub switches: usize,
     /// Scans with a leader estimate.
     pub scans_with_estimate: usize,
