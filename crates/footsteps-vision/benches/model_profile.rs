@@ -335,7 +335,7 @@ fn figures() {
             one.embed(&[&crop]).unwrap();
         })
     );
-    for (w, h) in [(128, 256), (96, 192)] {
+    for (w, h) in [(128, 256), (96, 192), (96, 160)] {
         let mut small = MobileNetEmbedder::new(1)
             .unwrap()
             .with_input_size(w, h)

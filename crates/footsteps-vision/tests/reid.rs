@@ -127,9 +127,10 @@ fn ccf_accuracy(embedder: &mut MobileNetEmbedder) -> (usize, usize) {
 fn smaller_aspect_keeping_embedder_inputs_keep_the_accuracy() {
     common::ensure_models();
     // A person crop is about twice as tall as wide: 128×256 and 96×192 keep that shape
-    // with 65 % and 37 % of the pixels of 224×224. (Square 128×128 drops to 20/24 and
-    // 64×128 to 22/24: too small.)
-    for (w, h) in [(128, 256), (96, 192)] {
+    // with 65 % and 37 % of the pixels of 224×224; 96×160 (31 %) is the smallest that
+    // still answers all 24 (the embedder's per-crop goal, docs/benchmarks/vision.md).
+    // (Square 128×128 drops to 20/24, 64×160 to 23/24 and 64×128 to 22/24: too small.)
+    for (w, h) in [(128, 256), (96, 192), (96, 160)] {
         let mut e = MobileNetEmbedder::new(1)
             .unwrap()
             .with_input_size(w, h)
