@@ -574,8 +574,13 @@ impl LeaderFusion {
                 // The innovation built up over the whole unseen span, not just this step.
                 let span = unseen_s.max(dt);
                 let mut v = velocity;
+                // The velocity is corrected by the error of its own prediction: measured
+                // against the prior instead (which centres the gate when it agrees), the
+                // error says nothing about this velocity, and it drifted to 2.5 m/s at a
+                // corner while the prior followed the leader well.
+                let own_error = m - own_prediction;
                 if span > 0.0 {
-                    v = v + innovation * (p.velocity_gain / span);
+                    v = v + own_error * (p.velocity_gain / span);
                 }
                 let speed = v.norm();
                 if speed > p.max_speed_m_s {

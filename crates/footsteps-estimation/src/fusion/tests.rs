@@ -456,3 +456,31 @@ fn a_camera_point_on_a_refused_impostor_is_not_taken() {
         secs += 0.05;
     }
 }
+
+/// With the world filter's prior centring the gate (it agrees with the FSM), the FSM's own
+/// velocity still learns the leader's: it is corrected by its own prediction's error, not
+/// by the measurement's distance to the prior (which says nothing about it).
+#[test]
+fn the_velocity_is_learnt_while_a_good_prior_centres_the_gate() {
+    let (mut fsm, mut secs) = bootstrapped(Point2::new(2.0, 0.0));
+    let t0 = secs;
+    let leader_at = |t: f64| Point2::new(2.0 + 1.0 * t, 0.0);
+    let mut velocity = Point2::ORIGIN;
+    while secs - t0 < 3.0 {
+        let at = leader_at(secs - t0);
+        let input = FusionInput {
+            stamp: t(secs),
+            clusters_in_lidar: &[at],
+            camera_in_lidar: Some(at),
+            prev_lidar_from_lidar: Pose2::IDENTITY,
+            // A perfect prior.
+            prior_in_lidar: Some(at),
+        };
+        velocity = fsm.step(&input).unwrap().velocity_in_lidar.unwrap();
+        secs += 0.05;
+    }
+    assert!(
+        velocity.distance(Point2::new(1.0, 0.0)) < 0.1,
+        "velocity {velocity:?}"
+    );
+}
