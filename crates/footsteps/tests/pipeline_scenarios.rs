@@ -25,6 +25,7 @@ fn run(scenario: &str, seed: u64, cnn: bool) -> RunReport {
             &repo().join("testdata/vision/gallery"),
             params.identifier,
             params.knn,
+            params.embedder_input_px,
         )
         .expect("CNN recogniser")
     });

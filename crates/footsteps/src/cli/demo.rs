@@ -68,8 +68,12 @@ pub fn repo_root() -> PathBuf {
     }
 }
 
-/// Loads the CNN recogniser, fetching the model files first if they are missing.
-pub fn load_identifier(quiet: bool) -> anyhow::Result<LeaderIdentifier> {
+/// Loads the CNN recogniser with the identification, KNN and embedder settings of
+/// `params`, fetching the model files first if they are missing.
+pub fn load_identifier(
+    quiet: bool,
+    params: &footsteps::follower::FollowerParams,
+) -> anyhow::Result<LeaderIdentifier> {
     let root = repo_root();
     let missing =
         footsteps_vision::models::model_path(footsteps_vision::models::EMBEDDER_FILE).is_err();
@@ -82,11 +86,11 @@ pub fn load_identifier(quiet: bool) -> anyhow::Result<LeaderIdentifier> {
         }
         footsteps_vision::models::ensure_models().context("fetching the model files")?;
     }
-    let params = footsteps::follower::FollowerParams::default();
     build_identifier(
         &root.join("testdata/vision/gallery"),
-        params.identifier,
-        params.knn,
+        params.identifier.clone(),
+        params.knn.clone(),
+        params.embedder_input_px,
     )
     .context("building the CNN recogniser")
 }
@@ -100,12 +104,12 @@ pub fn run(args: DemoArgs) -> anyhow::Result<()> {
         .unwrap_or_else(|| root.join("scenarios/hallway.toml"));
     let scenario = Scenario::load(&scenario_path)
         .with_context(|| format!("loading {}", scenario_path.display()))?;
+    let params = load_params(args.config.as_deref())?;
     let identifier = if args.no_cnn {
         None
     } else {
-        Some(load_identifier(args.json)?)
+        Some(load_identifier(args.json, &params)?)
     };
-    let params = load_params(args.config.as_deref())?;
     let options = RunOptions {
         seed: args.seed.unwrap_or(scenario.seed),
         params,

@@ -101,7 +101,7 @@ pub fn run(args: EvalArgs) -> anyhow::Result<()> {
             let identifier = if args.no_cnn {
                 None
             } else {
-                Some(load_identifier(true)?)
+                Some(load_identifier(true, &params)?)
             };
             let options = RunOptions {
                 seed,

@@ -365,14 +365,15 @@ pub fn simulate(args: &SimArgs) -> anyhow::Result<RunSummary> {
     let steps = (scenario.duration_s / sim.dt()).round() as u64;
     let mut pipeline = None;
     if args.driver == Driver::Pipeline {
+        let params = super::demo::load_params(args.config.as_deref())?;
         let identifier = if args.no_cnn {
             None
         } else {
-            Some(super::demo::load_identifier(args.json)?)
+            Some(super::demo::load_identifier(args.json, &params)?)
         };
         let options = RunOptions {
             seed,
-            params: super::demo::load_params(args.config.as_deref())?,
+            params,
             ..RunOptions::default()
         };
         let bar = super::demo::progress_bar(!args.json);

@@ -149,6 +149,8 @@ pub struct RecognitionConfig {
     pub bootstrap_s: f64,
     /// A detection (CNN) step every this many frames.
     pub detect_every: usize,
+    /// The embedder's network input `[width, height]` in pixels, multiples of 32.
+    pub embedder_input_px: [u32; 2],
 }
 
 impl Default for RecognitionConfig {
@@ -158,6 +160,7 @@ impl Default for RecognitionConfig {
             mode: "cnn".into(),
             bootstrap_s: i.bootstrap_s,
             detect_every: i.detect_every,
+            embedder_input_px: [224, 224],
         }
     }
 }
@@ -315,6 +318,16 @@ impl RobotConfig {
             ));
         }
         params.identifier.detect_every = r.detect_every;
+        for (axis, value) in ["width", "height"].iter().zip(r.embedder_input_px) {
+            if !(32..=1024).contains(&value) || value % 32 != 0 {
+                return Err(bad(
+                    "recognition.embedder_input_px",
+                    format!("{value} ({axis})"),
+                    "must be a multiple of 32 from 32 to 1024",
+                ));
+            }
+        }
+        params.embedder_input_px = (r.embedder_input_px[0], r.embedder_input_px[1]);
 
         let p = &self.path;
         params.path.recorder.min_distance =
@@ -401,6 +414,25 @@ mod tests {
                 .unwrap_err()
                 .to_string()
                 .contains("recognition.mode")
+        );
+        let cfg = RobotConfig::from_toml_str(
+            "[recognition]\nembedder_input_px = [96, 150]\n",
+            "robot.toml",
+        )
+        .unwrap();
+        let err = cfg.to_params("robot.toml").unwrap_err().to_string();
+        assert!(
+            err.contains("recognition.embedder_input_px") && err.contains("150 (height)"),
+            "{err}"
+        );
+        let cfg = RobotConfig::from_toml_str(
+            "[recognition]\nembedder_input_px = [96, 160]\n",
+            "robot.toml",
+        )
+        .unwrap();
+        assert_eq!(
+            cfg.to_params("robot.toml").unwrap().embedder_input_px,
+            (96, 160)
         );
         let cfg =
             RobotConfig::from_toml_str("[mounting]\ncamera_pitch_down_rad = nan\n", "robot.toml")

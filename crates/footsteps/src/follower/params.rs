@@ -57,6 +57,10 @@ pub struct FollowerParams {
     pub identifier: IdentifierParams,
     /// The KNN recogniser.
     pub knn: KnnParams,
+    /// The embedder's network input (width, height) in pixels. Default 224×224, as the
+    /// network was trained; 96×160 halves the time per crop and keeps the re-id accuracy on
+    /// ccf_test (docs/benchmarks/vision.md). Multiples of 32.
+    pub embedder_input_px: (u32, u32),
     /// CNN or geometric recognition.
     pub recognition: Recognition,
     /// Added to the camera's depth at a leader box to reach the body's centre (m): a
@@ -99,9 +103,14 @@ pub struct FollowerParams {
     /// of where they pointed, they were right and join the path, else they are dropped
     /// and the path runs from the last seen position to the new one. Default 0.3 m: a
     /// leader hidden behind a table while turning leaves the straight prediction by more.
-    /// A leader lost while coasting keeps them: they are the best guess of where the
-    /// leader walked (a door closing behind them).
+    /// A leader lost while coasting keeps those no more uncertain than
+    /// `path_coast_max_sigma_m`: they are the best guess of where the leader walked (a
+    /// door closing behind them).
     pub path_coast_agreement_m: f64,
+    /// Largest position uncertainty (m, the filter's worst-direction sigma) of a coasted
+    /// prediction kept when the leader is lost, default 0.3: about a second of walking
+    /// unseen; later predictions drift sideways by tens of centimetres.
+    pub path_coast_max_sigma_m: f64,
     /// Spacing (m) of the straight bridge laid from the path's end to a leader
     /// re-acquired after a loss, default 0.1: enough samples for the LOESS to reach the
     /// leader even if they now stand still.
@@ -126,6 +135,7 @@ impl Default for FollowerParams {
             control: SupervisorParams::default(),
             identifier: IdentifierParams::default(),
             knn: KnnParams::default(),
+            embedder_input_px: (224, 224),
             recognition: Recognition::default(),
             depth_to_body_centre_m: 0.2,
             prior_radius_px: 80.0,
@@ -136,6 +146,7 @@ impl Default for FollowerParams {
             path_standing_speed_m_s: 0.2,
             path_standing_radius_m: 0.25,
             path_coast_agreement_m: 0.3,
+            path_coast_max_sigma_m: 0.3,
             path_bridge_step_m: 0.1,
         }
     }

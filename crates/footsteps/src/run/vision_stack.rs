@@ -28,14 +28,18 @@ pub enum VisionStackError {
     Identify(#[from] footsteps_vision::identify::IdentifyError),
 }
 
-/// The paper's recogniser: MobileNetV2 embeddings, a KNN with the gallery's people as
-/// negatives, and the identification state machine. Loads the model once.
+/// The paper's recogniser: MobileNetV2 embeddings at `input_px` (width, height), a KNN
+/// with the gallery's people as negatives, and the identification state machine. Loads
+/// the model once.
 pub fn build_identifier(
     gallery_dir: &Path,
     identifier: IdentifierParams,
     knn: KnnParams,
+    input_px: (u32, u32),
 ) -> Result<LeaderIdentifier, VisionStackError> {
-    let mut embedder = MobileNetEmbedder::new(8)?;
+    // One crop per network run: on a CPU a batched plan costs more per crop
+    // (docs/benchmarks/vision.md).
+    let mut embedder = MobileNetEmbedder::new(1)?.with_input_size(input_px.0, input_px.1)?;
     let gallery = Gallery::from_dir(gallery_dir, &mut embedder as &mut dyn AppearanceEmbedder)
         .map_err(|source| VisionStackError::Gallery {
             dir: gallery_dir.display().to_string(),
