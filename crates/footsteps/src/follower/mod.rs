@@ -307,9 +307,7 @@ impl Follower {
         if state == FusionState::Lost {
             // Lost while coasting: the predictions are the best guess of where the leader
             // walked out of sight.
-            for held in std::mem::take(&mut self.coasted) {
-                self.offer_to_path(held.stamp, &held)?;
-            }
+            self.commit_coasted_on_loss()?;
             self.bridge_pending = true;
         }
         if let Some(estimate) = &estimate
@@ -344,6 +342,19 @@ impl Follower {
             for h in &held {
                 self.offer_to_path(h.stamp, h)?;
             }
+        }
+        Ok(())
+    }
+
+    /// The leader was lost while coasting: the held predictions join the path up to the
+    /// first one too uncertain to count as a footstep.
+    fn commit_coasted_on_loss(&mut self) -> Result<(), FollowerError> {
+        let max_sigma = self.params.path_coast_max_sigma_m;
+        for held in std::mem::take(&mut self.coasted) {
+            if held.position_sigma_m > max_sigma {
+                break;
+            }
+            self.offer_to_path(held.stamp, &held)?;
         }
         Ok(())
     }

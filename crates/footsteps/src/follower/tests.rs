@@ -155,3 +155,29 @@ fn a_leader_reacquired_far_on_is_bridged_to_the_path() {
     // Within the LOESS lag (10 samples of the 0.1 m bridge) plus a resampling step.
     assert!(with > 7.5, "the bridged path ends at {with} m");
 }
+
+/// Lost while hidden: the predictions join the path up to the first one too uncertain
+/// to be a footstep (the sideways drift of a long dead reckoning stays out).
+#[test]
+fn on_a_loss_only_the_confident_predictions_join_the_path() {
+    let mut follower =
+        Follower::new(FollowerParams::default(), Pose2::IDENTITY, None, None).unwrap();
+    let t0 = walk(&mut follower, 5.0);
+    let before = follower.reconstructor.recorder().recorded();
+    for k in 1..=40 {
+        let t = t0 + 0.05 * k as f64;
+        let mut e = estimate(t, 5.0 + 1.1 * 0.05 * k as f64, 1.1);
+        // The uncertainty grows by 1.5 cm per step: past 0.3 m after 20 steps.
+        e.position_sigma_m = 0.015 * k as f64;
+        // And the prediction drifts sideways once it is uncertain.
+        e.position.y = if k > 20 { 0.02 * (k - 20) as f64 } else { 0.0 };
+        follower.coasted.push(e);
+    }
+    follower.commit_coasted_on_loss().unwrap();
+    assert!(follower.coasted.is_empty());
+    let recorded = follower.reconstructor.recorder().recorded() - before;
+    assert!(
+        (15..=20).contains(&recorded),
+        "{recorded} predictions recorded"
+    );
+}
