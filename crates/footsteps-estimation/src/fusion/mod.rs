@@ -520,6 +520,15 @@ impl LeaderFusion {
         let nearest_in_gate = nearest_where(input.clusters_in_lidar, prediction, gate, |i, _| {
             Some(i) != excluded
         });
+        // A cluster right on the prediction beats one the camera agrees with at the gate's
+        // edge: the camera's box is then on someone beside the leader (a companion who
+        // covers them in the image), and following it would walk the track off the leader.
+        let agreeing = agreeing.filter(|&(_, a)| {
+            nearest_in_gate.is_none_or(|(_, n)| {
+                let (near, off) = (n.distance(prediction), a.distance(prediction));
+                !(near <= p.camera_veto_on_track_m && off - near >= p.camera_veto_margin_m)
+            })
+        });
         let (mut state, mut measurement, mut index) = match (agreeing, nearest_in_gate, camera_ok) {
             (Some((i, c)), _, _) => (FusionState::Fused, Some(c), Some(i)),
             (None, Some((i, c)), _) => (FusionState::LidarOnly, Some(c), Some(i)),

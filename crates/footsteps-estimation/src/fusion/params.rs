@@ -38,6 +38,13 @@ pub struct FusionParams {
     /// Largest gate radius (m), default 1.2. A cluster farther from the prediction is
     /// never taken for the leader, however long it was unseen.
     pub gate_max_m: f64,
+    /// A cluster within this distance (m) of the prediction is on the track, default
+    /// 0.15: the camera's agreement with another cluster does not override it when that
+    /// one is `camera_veto_margin_m` farther from the prediction.
+    pub camera_veto_on_track_m: f64,
+    /// How much farther (m) from the prediction a camera-agreeing cluster must be than an
+    /// on-track one for the on-track cluster to win, default 0.25.
+    pub camera_veto_margin_m: f64,
     /// Smallest gate (m) for a camera point alone to count as the leader (CameraOnly),
     /// default 0.8: camera depth is noisier than LIDAR.
     pub camera_gate_m: f64,
@@ -96,6 +103,8 @@ impl Default for FusionParams {
             gate_base_m: 0.45,
             gate_growth_m_per_s: 0.8,
             gate_max_m: 1.2,
+            camera_veto_on_track_m: 0.15,
+            camera_veto_margin_m: 0.25,
             camera_gate_m: 0.8,
             lost_timeout_s: 2.0,
             max_speed_m_s: 2.5,
@@ -147,6 +156,8 @@ impl FusionParams {
                 self.reassociation_free_radius_m,
             ),
             ("impostor_memory_s", self.impostor_memory_s),
+            ("camera_veto_on_track_m", self.camera_veto_on_track_m),
+            ("camera_veto_margin_m", self.camera_veto_margin_m),
         ] {
             if !(value.is_finite() && value >= 0.0) {
                 return Err(FusionError::InvalidParameter { name, value });

@@ -484,3 +484,41 @@ fn the_velocity_is_learnt_while_a_good_prior_centres_the_gate() {
         "velocity {velocity:?}"
     );
 }
+
+/// A companion beside the leader covers them in the image, so the camera's box (and its
+/// point) lands on the companion, whose leg is at the gate's edge: the leader's cluster,
+/// right on the prediction, keeps the track.
+#[test]
+fn a_camera_point_on_a_companion_at_the_gate_edge_does_not_pull_the_track() {
+    let (mut fsm, mut secs) = bootstrapped(Point2::new(2.0, 0.0));
+    let t0 = secs;
+    let leader_at = |t: f64| Point2::new(2.0 + 1.0 * t, 0.0);
+    while secs - t0 < 1.0 {
+        let at = leader_at(secs - t0);
+        still(&mut fsm, secs, &[at], Some(at));
+        secs += 0.05;
+    }
+    for _ in 0..10 {
+        let at = leader_at(secs - t0);
+        let companion_leg = at + Point2::new(-0.3, 0.33);
+        let out = still(
+            &mut fsm,
+            secs,
+            &[at, companion_leg],
+            Some(companion_leg + Point2::new(-0.1, 0.05)),
+        );
+        assert_eq!(out.measurement_in_lidar, Some(at));
+        assert_eq!(out.state, FusionState::LidarOnly);
+        secs += 0.05;
+    }
+    // With the box back on the leader, the two agree again.
+    let at = leader_at(secs - t0);
+    let out = still(
+        &mut fsm,
+        secs,
+        &[at, at + Point2::new(-0.3, 0.33)],
+        Some(at),
+    );
+    assert_eq!(out.state, FusionState::Fused);
+    assert_eq!(out.measurement_in_lidar, Some(at));
+}
