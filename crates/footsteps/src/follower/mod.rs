@@ -101,9 +101,9 @@ pub struct Follower {
     path_clock: Option<Timestamp>,
     /// The last position the path recorded.
     path_last: Option<Point2>,
-    /// The last filtered leader position in ⟨W⟩ while the track was held and healthy:
-    /// where the geometric recogniser looks for the leader after a loss.
-    last_leader_in_world: Option<Point2>,
+    /// The last filtered leader estimate in ⟨W⟩ while a sensor saw the leader: where
+    /// (carried on by its velocity) the geometric recogniser looks for them after a loss.
+    last_leader_in_world: Option<LeaderEstimate>,
     /// The filter's predictions while the fusion coasts, not yet given to the path.
     coasted: Vec<LeaderEstimate>,
     /// The leader was lost: the next tracked position is bridged to the path's end.
@@ -259,6 +259,10 @@ impl Follower {
         let leader = match self.fusion_state {
             FusionState::Lost => LeaderStatus::Lost,
             FusionState::Coasting => LeaderStatus::Hidden,
+            // Re-acquired, but the path does not reach the leader yet (the filter restarts
+            // and the bridge comes with its first estimate): the path's end is no measure
+            // of the leader's distance, so the alarm must not go off on it.
+            _ if self.bridge_pending => LeaderStatus::Hidden,
             _ => LeaderStatus::Tracked,
         };
         // The world filter's fault stops the robot while the FSM still holds a track whose
@@ -322,7 +326,7 @@ impl Follower {
                     self.bridge_to(estimate)?;
                 }
                 self.offer_to_path(scan.stamp, estimate)?;
-                self.last_leader_in_world = Some(estimate.position);
+                self.last_leader_in_world = Some(*estimate);
             }
         }
         self.last_update = Some(update);
@@ -519,10 +523,18 @@ impl Follower {
             None if self.fusion_state == FusionState::Bootstrap => {
                 usable.max_by(|a, b| a.0.area().total_cmp(&b.0.area()))
             }
-            // Lost: the person nearest where the leader was last seen, so that the fusion
-            // can re-acquire them (it still needs several box–cluster agreements).
+            // Lost: the person nearest where the leader, last seen walking, has got to
+            // (their velocity carried on for at most `geometric_reacquire_horizon_s`), so
+            // that the fusion can re-acquire them (it still needs several box–cluster
+            // agreements). Nearest the last sighting alone would take a bystander there
+            // over the leader who walked on.
             None => {
-                let last = self.last_leader_in_world?;
+                let seen = self.last_leader_in_world?;
+                let ahead_s = people
+                    .stamp
+                    .secs_since(seen.stamp)
+                    .clamp(0.0, self.params.geometric_reacquire_horizon_s);
+                let last = seen.position + seen.velocity * ahead_s;
                 let world_from_lidar =
                     self.tracker.world_from_robot() * self.params.mounting.robot_from_lidar;
                 let last_in_lidar = world_from_lidar.inverse() * last;

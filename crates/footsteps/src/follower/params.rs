@@ -75,6 +75,10 @@ pub struct FollowerParams {
     /// leader's last known position within this distance (m), default 4.0: a leader
     /// hidden for a few seconds (a closing door) walks on about that far.
     pub geometric_reacquire_radius_m: f64,
+    /// Longest time (s) the lost leader's last velocity is carried on to guess where the
+    /// geometric recogniser should look for them, default 3.0: walkers stop or turn
+    /// within a few seconds.
+    pub geometric_reacquire_horizon_s: f64,
     /// Speed (m/s) of the path clock. Default 1.0 m/s, a walking pace. The path's LOESS
     /// smooths x(t), y(t) over neighbouring samples in its time axis; the follower stamps
     /// each position it gives the path with a clock that advances by the distance from
@@ -141,6 +145,7 @@ impl Default for FollowerParams {
             prior_radius_px: 80.0,
             geometric_gate_m: 0.7,
             geometric_reacquire_radius_m: 4.0,
+            geometric_reacquire_horizon_s: 3.0,
             path_clock_speed_m_s: 1.0,
             path_max_time_step_s: 0.5,
             path_standing_speed_m_s: 0.2,
