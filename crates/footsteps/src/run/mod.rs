@@ -6,6 +6,7 @@
 //! leader did (the following error is the distance from the robot to the leader's true
 //! footsteps) and counts what the safety layer raised.
 
+mod cpu_clock;
 mod score;
 mod vision_stack;
 
@@ -161,8 +162,12 @@ pub fn run_pipeline_observed(
                 let _ = camera_truth.next();
             }
             let started = std::time::Instant::now();
+            let cpu_started = cpu_clock::thread_cpu_s();
             let result = follower.handle(message);
-            score.timing(message, started.elapsed().as_secs_f64());
+            let cpu_s = cpu_clock::thread_cpu_s()
+                .zip(cpu_started)
+                .map(|(b, a)| b - a);
+            score.timing(message, started.elapsed().as_secs_f64(), cpu_s);
             match result {
                 Ok(output) => {
                     observer.follower(message, &follower, &output);

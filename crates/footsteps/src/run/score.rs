@@ -48,6 +48,11 @@ pub struct TimingStats {
     pub mean_ms: f64,
     /// 99th percentile (ms).
     pub p99_ms: f64,
+    /// Mean of the thread's CPU time (ms): leaves out the time the pipeline waited for a
+    /// core on a shared machine. `None` where the platform has no thread CPU clock.
+    pub cpu_mean_ms: Option<f64>,
+    /// 99th percentile of the thread's CPU time (ms).
+    pub cpu_p99_ms: Option<f64>,
 }
 
 /// Everything a run is judged by. Keys are documented in docs/CLI.md.
@@ -126,6 +131,7 @@ pub(super) struct Scorer {
     state_seconds: BTreeMap<String, f64>,
     skipped: BTreeMap<String, usize>,
     timings: BTreeMap<String, Vec<f64>>,
+    cpu_timings: BTreeMap<String, Vec<f64>>,
     last_t: f64,
     /// The fusion state after the last event.
     fusion: footsteps_estimation::fusion::FusionState,
@@ -172,6 +178,7 @@ impl Scorer {
             state_seconds: BTreeMap::new(),
             skipped: BTreeMap::new(),
             timings: BTreeMap::new(),
+            cpu_timings: BTreeMap::new(),
             last_t: 0.0,
             fusion: footsteps_estimation::fusion::FusionState::Bootstrap,
             taught_m: 0.0,
@@ -187,11 +194,19 @@ impl Scorer {
         self.collisions.push((stamp.as_secs_f64(), target));
     }
 
-    pub(super) fn timing(&mut self, message: &Message, seconds: f64) {
+    /// Records the pipeline's wall time and, where known, CPU time for one message.
+    pub(super) fn timing(&mut self, message: &Message, wall_s: f64, cpu_s: Option<f64>) {
+        let kind = kind_name(message);
         self.timings
-            .entry(kind_name(message).to_string())
+            .entry(kind.to_string())
             .or_default()
-            .push(seconds * 1e3);
+            .push(wall_s * 1e3);
+        if let Some(cpu_s) = cpu_s {
+            self.cpu_timings
+                .entry(kind.to_string())
+                .or_default()
+                .push(cpu_s * 1e3);
+        }
     }
 
     pub(super) fn skipped(&mut self, message: &Message, error: &FollowerError) {
@@ -330,17 +345,20 @@ impl Scorer {
             .timings
             .iter()
             .map(|(kind, ms)| {
-                let mut sorted = ms.clone();
-                sorted.sort_by(f64::total_cmp);
-                let p99 = sorted
-                    [((0.99 * sorted.len() as f64).ceil() as usize).clamp(1, sorted.len()) - 1];
-                let mean = ms.iter().sum::<f64>() / ms.len() as f64;
+                let (mean_ms, p99_ms) = mean_and_p99(ms);
+                let cpu = self
+                    .cpu_timings
+                    .get(kind)
+                    .filter(|cpu| cpu.len() == ms.len())
+                    .map(|cpu| mean_and_p99(cpu));
                 (
                     kind.clone(),
                     TimingStats {
                         count: ms.len(),
-                        mean_ms: mean,
-                        p99_ms: p99,
+                        mean_ms,
+                        p99_ms,
+                        cpu_mean_ms: cpu.map(|c| c.0),
+                        cpu_p99_ms: cpu.map(|c| c.1),
                     },
                 )
             })
@@ -430,4 +448,13 @@ impl Scorer {
 
 fn rounded(times: &[f64]) -> Vec<f64> {
     times.iter().map(|t| (t * 10.0).round() / 10.0).collect()
+}
+
+/// Mean and 99th percentile (nearest rank) of a non-empty sample.
+fn mean_and_p99(sample: &[f64]) -> (f64, f64) {
+    let mut sorted = sample.to_vec();
+    sorted.sort_by(f64::total_cmp);
+    let rank = ((0.99 * sorted.len() as f64).ceil() as usize).clamp(1, sorted.len());
+    let mean = sample.iter().sum::<f64>() / sample.len() as f64;
+    (mean, sorted[rank - 1])
 }
