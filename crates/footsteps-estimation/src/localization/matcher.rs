@@ -61,6 +61,10 @@ pub(crate) fn align(
         let mut g = j_prior.transpose() * (info_prior * e_prior);
         let (sin, cos) = pose.theta.sin_cos();
         let world_from_robot = pose.to_transform();
+        // The normal equations' six distinct entries (H is symmetric) and the gradient,
+        // summed as scalars: a 3×3 outer product per return costs twice as much.
+        let (mut hxx, mut hxy, mut hxt, mut hyy, mut hyt, mut htt) = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0);
+        let (mut gx, mut gy, mut gt) = (0.0, 0.0, 0.0);
         for &p in points_in_robot {
             let q = world_from_robot.transform_point(p);
             let (r, grad) = field.distance_and_gradient(q);
@@ -74,10 +78,20 @@ pub(crate) fn align(
             };
             // ∂q/∂θ for q = R(θ) p + t.
             let dq_dtheta = Point2::new(-sin * p.x - cos * p.y, cos * p.x - sin * p.y);
-            let j = Vector3::new(grad.x, grad.y, grad.dot(dq_dtheta));
-            h += j * j.transpose() * weight;
-            g += j * (weight * r);
+            let (jx, jy, jt) = (grad.x, grad.y, grad.dot(dq_dtheta));
+            let (wx, wy, wt) = (weight * jx, weight * jy, weight * jt);
+            hxx += wx * jx;
+            hxy += wx * jy;
+            hxt += wx * jt;
+            hyy += wy * jy;
+            hyt += wy * jt;
+            htt += wt * jt;
+            gx += wx * r;
+            gy += wy * r;
+            gt += wt * r;
         }
+        h += Matrix3::new(hxx, hxy, hxt, hxy, hyy, hyt, hxt, hyt, htt);
+        g += Vector3::new(gx, gy, gt);
         let Some(h_inv) = h.try_inverse() else { break };
         let step = -(h_inv * g);
         if !(step[0].is_finite() && step[1].is_finite() && step[2].is_finite()) {
