@@ -12,8 +12,9 @@
 //!    at rest there, [`MotionState::Blocked`]. Clear for `obstacle_clear_s` → resume.
 //!    No scan for `scan_timeout_s` → a planned stop ([`MotionState::Blocked`]); before
 //!    the first scan the robot waits in [`MotionState::Idle`].
-//! 4. **Following distance** (follow mode) or **end of path** (repeat mode) → a planned
-//!    stop ([`MotionState::Holding`] / [`MotionState::Arrived`]).
+//! 4. **Following distance** (follow mode; `hidden_follow_distance_m` while the leader is
+//!    hidden or lost) or **end of path** (repeat mode) → a planned stop
+//!    ([`MotionState::Holding`] / [`MotionState::Arrived`]).
 //!
 //! The alarm is independent of the motion: in follow mode it is on while the leader is
 //! lost or farther along the path than `alarm_distance_m` (off again below
