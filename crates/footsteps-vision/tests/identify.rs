@@ -304,8 +304,10 @@ fn following_embeds_only_the_boxes_it_must_judge() {
         id.step_observations(&frame(0.1 * f64::from(i), people), None)
             .unwrap();
     }
-    // Bootstrap embeds every box: the leader's positives and the others' negatives.
-    assert_eq!(count.load(Ordering::SeqCst), 22);
+    // Bootstrap embeds the leader every frame (11 positives) and the bystander, who does
+    // not move, once.
+    assert_eq!(count.load(Ordering::SeqCst), 12);
+    assert_eq!(id.recogniser().num_positives(), 11);
     assert_eq!(id.phase(), Phase::Following);
     // A stranger beside the leader (judged: embedded) and one far away (outside the
     // gate: not embedded).
@@ -317,11 +319,11 @@ fn following_embeds_only_the_boxes_it_must_judge() {
     let est = id.step_observations(&frame(1.2, people), None).unwrap();
     assert_eq!(est.candidates[0].verdict, Verdict::Stranger);
     assert_eq!(est.candidates[2].verdict, Verdict::OutsideGate);
-    assert_eq!(count.load(Ordering::SeqCst), 24);
+    assert_eq!(count.load(Ordering::SeqCst), 14);
     // The rejected stranger is not re-evaluated, so not embedded again: only the leader.
     let people = vec![person(331.0, 100.0, GREEN), person(310.0, 100.0, RED)];
     let est = id.step_observations(&frame(1.4, people), None).unwrap();
     assert_eq!(est.candidates[0].verdict, Verdict::PreviouslyRejected);
     assert_eq!(est.leader.unwrap().bbox.x, 310.0);
-    assert_eq!(count.load(Ordering::SeqCst), 25);
+    assert_eq!(count.load(Ordering::SeqCst), 15);
 }

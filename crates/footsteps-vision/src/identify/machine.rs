@@ -40,6 +40,9 @@ pub struct LeaderIdentifier {
     tracking: bool,
     /// Boxes rejected at the previous detection step.
     rejected: Vec<BoxPx>,
+    /// The other people's boxes at the previous bootstrap step, already learnt as
+    /// negatives: the same person in the next frame is not embedded again.
+    bootstrap_others: Vec<BoxPx>,
 }
 
 impl std::fmt::Debug for LeaderIdentifier {
@@ -87,6 +90,7 @@ impl LeaderIdentifier {
             tracker_frames: 0,
             tracking: false,
             rejected: Vec::new(),
+            bootstrap_others: Vec::new(),
         })
     }
 
@@ -256,7 +260,6 @@ impl LeaderIdentifier {
         stamp: Timestamp,
         inputs: &[Input],
     ) -> Result<LeaderEstimate, IdentifyError> {
-        let embeddings = self.embed_where(inputs, |_| true)?;
         let largest = inputs
             .iter()
             .enumerate()
@@ -267,6 +270,24 @@ impl LeaderIdentifier {
                     .then(b.0.cmp(&a.0))
             })
             .map(|(i, _)| i);
+        // The leader's box is embedded every frame (a positive each time); another
+        // person's only when new, i.e. not overlapping one of the previous frame's others
+        // by `rejected_iou` (a near copy of a negative already learnt).
+        let seen_before: Vec<bool> = inputs
+            .iter()
+            .map(|input| {
+                self.bootstrap_others
+                    .iter()
+                    .any(|b| b.iou(&input.bbox) >= self.params.rejected_iou)
+            })
+            .collect();
+        let embeddings = self.embed_where(inputs, |i| Some(i) == largest || !seen_before[i])?;
+        self.bootstrap_others = inputs
+            .iter()
+            .enumerate()
+            .filter(|(i, _)| Some(*i) != largest)
+            .map(|(_, input)| input.bbox)
+            .collect();
         let mut candidates = Vec::with_capacity(inputs.len());
         let mut leader = None;
         for (i, input) in inputs.iter().enumerate() {

@@ -4,7 +4,10 @@
 //! * **Bootstrap** (`bootstrap_s`, Δt in the paper): every frame is a detection step; the
 //!   largest box is the leader and its embedding becomes a positive of the KNN (with a
 //!   gallery negative drawn alongside); the other boxes are certainly not the leader and
-//!   become negatives.
+//!   become negatives (each person once: a box overlapping one of the previous frame's
+//!   other boxes is not embedded again).
+//! * The embedder (tens of milliseconds per crop on a CPU) runs only on the boxes a step
+//!   judges: while following, not on boxes outside the gate or rejected before.
 //! * **Following**: a detection step every `detect_every` frames; in between, the image
 //!   tracker (if any) follows the leader box. In a detection step each box is first checked
 //!   against the drift gate of eq. 2, then classified by the KNN. Boxes the KNN rejects are
