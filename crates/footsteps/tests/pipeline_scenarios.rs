@@ -100,3 +100,33 @@ fn same_seed_gives_the_same_run() {
     assert_eq!(a.path_length_m.to_bits(), b.path_length_m.to_bits());
     assert_eq!(a.fusion_seconds, b.fusion_seconds);
 }
+
+#[test]
+fn a_companion_covering_the_leader_does_not_steal_the_track() {
+    // Seeds 1 and 9 once rode the companion's leg off the leader.
+    for seed in [1, 9] {
+        let report = run("a_occlusion.toml", seed, false);
+        check(&report, 0.10, 0.20);
+        assert!(report.expected.iter().all(|e| e.met), "{report:#?}");
+    }
+}
+
+#[test]
+fn a_closing_door_stops_the_robot_and_the_leader_is_found_beyond_it() {
+    for seed in [1, 2] {
+        let report = run("d_obstacle.toml", seed, false);
+        check(&report, 0.10, 0.20);
+        assert!(report.expected.iter().all(|e| e.met), "{report:#?}");
+        assert_eq!(report.faults, 0, "{report:#?}");
+        // The leader is re-acquired beyond the door: the path reaches their waiting spot.
+        assert!(report.path_length_m > 20.0, "{report:#?}");
+    }
+}
+
+#[test]
+fn the_teach_loop_is_followed_to_its_end() {
+    // Seed 3 once lost the leader behind a table for good.
+    let report = run("g_teach_repeat.toml", 3, false);
+    check(&report, 0.10, 0.20);
+    assert!(report.expected.iter().all(|e| e.met), "{report:#?}");
+}
