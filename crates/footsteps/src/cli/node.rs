@@ -101,7 +101,8 @@ pub fn run(args: NodeArgs) -> anyhow::Result<()> {
         // image tracker follows the leader's box between detection steps.
         let detector =
             SsdDetector::new(DetectorParams::default()).context("loading the person detector")?;
-        let mut identifier = super::demo::load_identifier(true, &params)?.with_detector(Box::new(detector));
+        let mut identifier =
+            super::demo::load_identifier(true, &params)?.with_detector(Box::new(detector));
         if args.tracker != "none" {
             let kind: TrackerKind = args.tracker.parse()?;
             identifier = identifier.with_tracker(kind.create());

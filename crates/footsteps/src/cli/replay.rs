@@ -809,7 +809,9 @@ fn replay(bag_path: &Path, args: &ReplayArgs) -> anyhow::Result<ReplayReport> {
                 footsteps_vision::detect::DetectorParams::default(),
             )
             .context("loading the person detector")?;
-            Some(super::demo::load_identifier(args.json, &params)?.with_detector(Box::new(detector)))
+            Some(
+                super::demo::load_identifier(args.json, &params)?.with_detector(Box::new(detector)),
+            )
         } else {
             None
         };
