@@ -44,25 +44,31 @@ pub(super) fn merge_legs(clusters: &[Cluster], params: &ClusterParams, wrap: boo
         .collect();
     let mut used = vec![false; n];
     let mut partner: Vec<Option<usize>> = vec![None; n];
-    for i in 0..n {
-        if used[i] || !is_leg[i] {
-            continue;
+    // A second pass pairs the legs whose preferred partner paired up with someone else:
+    // a companion's leg 0.36 m from the leader's rear leg, with the leader's front leg
+    // 0.40 m away, would otherwise leave the leader as two single legs, and the track
+    // steps from leg to leg towards the companion.
+    for _pass in 0..2 {
+        for i in 0..n {
+            if used[i] || !is_leg[i] {
+                continue;
+            }
+            used[i] = true;
+            let Some((j, d2)) = nearest_partner(clusters, &is_leg, &used, i, params, wrap) else {
+                used[i] = false;
+                continue;
+            };
+            used[j] = true;
+            let better_elsewhere = nearest_partner(clusters, &is_leg, &used, j, params, wrap)
+                .is_some_and(|(_, dk)| dk < d2);
+            used[j] = false;
+            if better_elsewhere {
+                used[i] = false;
+                continue;
+            }
+            used[j] = true;
+            partner[i] = Some(j);
         }
-        used[i] = true;
-        let Some((j, d2)) = nearest_partner(clusters, &is_leg, &used, i, params, wrap) else {
-            used[i] = false;
-            continue;
-        };
-        used[j] = true;
-        let better_elsewhere = nearest_partner(clusters, &is_leg, &used, j, params, wrap)
-            .is_some_and(|(_, dk)| dk < d2);
-        used[j] = false;
-        if better_elsewhere {
-            used[i] = false;
-            continue;
-        }
-        used[j] = true;
-        partner[i] = Some(j);
     }
 
     let mut absorbed = vec![false; n];

@@ -169,6 +169,42 @@ fn legs_far_apart_are_two_objects() {
     );
 }
 
+/// Scenario a_occlusion at 6.7 s (seed 2), in ⟨L⟩: the leader mid-stride (legs 0.40 m
+/// apart) with a companion beside them whose near leg is 0.37 m from the leader's rear
+/// leg. The rear leg prefers the companion's leg, which prefers its own partner; the
+/// leader's legs must still pair up, or the leader shows as two single legs and the
+/// track steps from leg to leg towards the companion.
+#[test]
+fn a_leader_mid_stride_beside_a_companion_is_one_pair() {
+    let circle = |x: f64, y: f64| Shape::Circle {
+        centre: Point2::new(x, y),
+        radius: 0.06,
+    };
+    let (leader, companion) = (Point2::new(2.06, -0.025), Point2::new(1.71, 0.475));
+    let shapes = [
+        circle(1.89, 0.08),
+        circle(2.23, -0.13),
+        circle(1.75, 0.57),
+        circle(1.67, 0.38),
+    ];
+    let out = run(&rplidar_scan(&shapes));
+    assert_eq!(out.clusters.len(), 4, "{:?}", out.clusters);
+    let pairs: Vec<_> = out
+        .objects
+        .iter()
+        .filter(|o| o.kind == ObjectKind::LegPair)
+        .collect();
+    assert_eq!(pairs.len(), 2, "{:?}", out.objects);
+    for person in [leader, companion] {
+        assert!(
+            pairs
+                .iter()
+                .any(|p| p.centroid_in_lidar.distance(person) < 0.08),
+            "no pair at {person:?}: {pairs:?}"
+        );
+    }
+}
+
 #[test]
 fn a_few_dropped_beams_do_not_split_a_cluster_but_many_do() {
     let wall = Shape::Wall {
