@@ -72,6 +72,29 @@ fn non_finite_and_out_of_range_numbers_name_the_field_path() {
 }
 
 #[test]
+fn a_route_leg_through_a_wall_names_the_waypoint_and_the_wall() {
+    let err = error_after("{ to = [6.0, 0.3] }", "{ to = [6.0, 30.0] }");
+    assert_names(
+        &err,
+        &[
+            "bad.toml",
+            "leader.route[0].to",
+            "[6, 30]",
+            "passes 0.00 m from the wall",
+        ],
+    );
+    // Grazing a wall closer than the body radius is as impossible as crossing it.
+    let err = error_after(
+        "route = [{ to = [-1.0, -0.85] }]",
+        "route = [{ to = [10.0, -0.85] }, { to = [10.0, -5.0] }]",
+    );
+    assert_names(
+        &err,
+        &["bad.toml", "pedestrian[0].route[1].to", "body radius"],
+    );
+}
+
+#[test]
 fn an_empty_route_or_a_missing_file_is_reported() {
     let text = std::fs::read_to_string(scenarios_dir().join("hallway.toml")).unwrap();
     let start = text.find("route = [\n").unwrap();

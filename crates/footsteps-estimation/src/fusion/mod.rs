@@ -24,7 +24,12 @@
 //! The camera point is the leader's box centre with depth, projected to ⟨L⟩ (see
 //! [`crate::camera`]); it is trusted only inside the gate, so a box that jumped to
 //! another person is rejected (counted in [`FusionStats::camera_rejections`]) while the
-//! LIDAR keeps the track. Time spent in each state is accumulated for reports
+//! LIDAR keeps the track. A cluster that re-appears in the grown gate after a hidden
+//! spell must move like the leader before it is taken; one that continues a person seen
+//! in the same scan as the leader's measurement, at least `others_separation_m` from it,
+//! and tracked since without a break of `others_memory_s`, is refused outright (and kept
+//! out of a re-acquisition after `Lost`): the leader cannot have been in two places at
+//! once. Time spent in each state is accumulated for reports
 //! ([`FusionStats::seconds_in`]): the interval between two calls counts for the state
 //! held during it.
 //!
@@ -245,6 +250,21 @@ struct Impostor {
     last_seen: Timestamp,
 }
 
+/// Someone else in view: a person candidate not taken for the leader, tracked from scan
+/// to scan by its nearest cluster.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Other {
+    position: Point2,
+    velocity: Point2,
+    last_seen: Timestamp,
+    /// Seen in the same scan as the leader's measurement, farther than
+    /// [`FusionParams::others_separation_m`] from it, and tracked since without a break.
+    beside_leader: bool,
+}
+
+/// The most other people tracked at once; more are not followed (bounded memory).
+const MAX_OTHERS: usize = 32;
+
 /// A candidate being confirmed in Bootstrap or after Lost.
 #[derive(Debug, Clone, Copy, PartialEq)]
 struct Candidate {
@@ -264,6 +284,7 @@ pub struct LeaderFusion {
     candidate: Option<Candidate>,
     reappearing: Option<Reappearing>,
     impostor: Option<Impostor>,
+    others: Vec<Other>,
     last_stamp: Option<Timestamp>,
     stats: FusionStats,
 }
@@ -279,6 +300,7 @@ impl LeaderFusion {
             candidate: None,
             reappearing: None,
             impostor: None,
+            others: Vec::new(),
             last_stamp: None,
             stats: FusionStats::default(),
         })
@@ -382,12 +404,14 @@ impl LeaderFusion {
             camera_rejected: false,
             skipped_non_finite: skipped,
         };
+        self.carry_others(lidar_from_prev, dt, input.stamp);
         match self.track {
             Some(track) => {
                 self.track_step(track, lidar_from_prev, dt, input, camera, prior, &mut out)
             }
             None => self.acquire_step(lidar_from_prev, input, camera, &mut out),
         }
+        self.update_others(input, &out);
         out.state = self.state;
         self.stats.steps[self.state.index()] += 1;
         Ok(out)
@@ -409,7 +433,10 @@ impl LeaderFusion {
         };
         let matched = camera.and_then(|z| {
             nearest(input.clusters_in_lidar, z, p.match_distance_m).filter(|&(_, c)| {
-                c.x > 0.0 && c.norm() <= max_range && c.angle().abs() <= p.bootstrap_half_angle_rad
+                c.x > 0.0
+                    && c.norm() <= max_range
+                    && c.angle().abs() <= p.bootstrap_half_angle_rad
+                    && !self.seen_beside_leader(c)
             })
         });
         let Some((index, cluster)) = matched else {
@@ -545,7 +572,12 @@ impl LeaderFusion {
             && let Some(cluster) =
                 measurement.filter(|c| c.distance(prediction) > p.reassociation_free_radius_m)
         {
-            match self.confirm_reappearing(lidar_from_prev, input.stamp, cluster, velocity) {
+            let verdict = if self.seen_beside_leader(cluster) {
+                self.refuse_reappearing(input.stamp, cluster)
+            } else {
+                self.confirm_reappearing(lidar_from_prev, input.stamp, cluster, velocity)
+            };
+            match verdict {
                 Reappearance::Leader => {}
                 verdict => {
                     pending = verdict == Reappearance::Pending;
@@ -672,6 +704,108 @@ impl LeaderFusion {
                 None
             }
         }
+    }
+
+    /// Carries the other people into ⟨L_k⟩ and predicts them to the stamp; forgets those
+    /// unseen for longer than [`FusionParams::others_memory_s`].
+    fn carry_others(&mut self, lidar_from_prev: Pose2, dt: f64, stamp: Timestamp) {
+        let memory = self.params.others_memory_s;
+        self.others
+            .retain(|o| stamp.secs_since(o.last_seen) <= memory);
+        for o in &mut self.others {
+            o.velocity = o.velocity.rotated(lidar_from_prev.theta);
+            o.position = lidar_from_prev * o.position + o.velocity * dt;
+        }
+    }
+
+    /// Whether `point` is where a person seen beside the leader, and tracked since, now is.
+    fn seen_beside_leader(&self, point: Point2) -> bool {
+        let radius = self.params.gate_base_m;
+        self.others
+            .iter()
+            .any(|o| o.beside_leader && o.position.distance(point) <= radius)
+    }
+
+    /// Follows every cluster not taken for the leader this step with its nearest other
+    /// person (or starts a new one), and marks those seen beside the leader's measurement.
+    fn update_others(&mut self, input: &FusionInput<'_>, out: &FusionOutput) {
+        let p = self.params;
+        let leader = out.cluster_index.and(out.measurement_in_lidar);
+        let dt_of = |o: &Other| input.stamp.secs_since(o.last_seen);
+        let mut matched = vec![false; self.others.len()];
+        for (i, &c) in input.clusters_in_lidar.iter().enumerate() {
+            if Some(i) == out.cluster_index || !c.is_finite() {
+                continue;
+            }
+            let beside = leader.is_some_and(|m| m.distance(c) >= p.others_separation_m);
+            let nearest = self
+                .others
+                .iter()
+                .enumerate()
+                .filter(|&(k, _)| !matched[k])
+                .map(|(k, o)| (k, o.position.distance(c)))
+                .filter(|&(_, d)| d <= p.gate_base_m)
+                .min_by(|a, b| a.1.total_cmp(&b.1));
+            match nearest {
+                Some((k, _)) => {
+                    matched[k] = true;
+                    let o = &mut self.others[k];
+                    let dt = dt_of(o);
+                    let mut v = o.velocity;
+                    if dt > 0.0 {
+                        v = v + (c - o.position) * (p.velocity_gain / dt);
+                    }
+                    let speed = v.norm();
+                    if speed > p.max_speed_m_s {
+                        v = v * (p.max_speed_m_s / speed);
+                    }
+                    *o = Other {
+                        position: c,
+                        velocity: v,
+                        last_seen: input.stamp,
+                        beside_leader: o.beside_leader || beside,
+                    };
+                }
+                None if self.others.len() < MAX_OTHERS => {
+                    matched.push(true);
+                    self.others.push(Other {
+                        position: c,
+                        velocity: Point2::ORIGIN,
+                        last_seen: input.stamp,
+                        beside_leader: beside,
+                    });
+                }
+                None => {}
+            }
+        }
+        // The leader's own cluster is nobody else.
+        if let Some(m) = leader {
+            self.others
+                .retain(|o| o.last_seen == input.stamp || o.position.distance(m) > p.gate_base_m);
+        }
+    }
+
+    /// A re-appearing cluster that is someone seen beside the leader: refused at once and
+    /// remembered as an impostor.
+    fn refuse_reappearing(&mut self, stamp: Timestamp, cluster: Point2) -> Reappearance {
+        self.reappearing = None;
+        self.stats.reassociations_refused += 1;
+        let velocity = self
+            .others
+            .iter()
+            .filter(|o| o.beside_leader)
+            .min_by(|a, b| {
+                a.position
+                    .distance(cluster)
+                    .total_cmp(&b.position.distance(cluster))
+            })
+            .map_or(Point2::ORIGIN, |o| o.velocity);
+        self.impostor = Some(Impostor {
+            position: cluster,
+            velocity,
+            last_seen: stamp,
+        });
+        Reappearance::Impostor
     }
 
     /// One more sighting of a cluster that entered the gate after a hidden spell: the

@@ -88,6 +88,17 @@ pub struct FusionParams {
     /// How long (s) a rejected person (an impostor) is remembered, tracked and kept out
     /// of the association after last being seen, default 1.5.
     pub impostor_memory_s: f64,
+    /// How long (s) another person in view (a cluster not taken for the leader) is
+    /// tracked after last being seen, default 0.3: about one leg swing, so that the
+    /// leader's own second leg, were it ever tracked as someone else, is forgotten when
+    /// the leader is hidden.
+    pub others_memory_s: f64,
+    /// Distance (m) from the leader's measurement beyond which a person seen in the same
+    /// scan is someone else for sure, default 0.7 (more than a stride, so never the
+    /// leader's other leg). Such a person, tracked on without a break, is never taken for
+    /// the leader when the leader re-appears after a hidden spell or is re-acquired after
+    /// a loss: the leader cannot have been in two places at once.
+    pub others_separation_m: f64,
 }
 
 impl Default for FusionParams {
@@ -117,6 +128,8 @@ impl Default for FusionParams {
             reassociation_min_span_s: 0.3,
             reassociation_max_velocity_gap_m_s: 1.2,
             impostor_memory_s: 1.5,
+            others_memory_s: 0.3,
+            others_separation_m: 0.7,
         }
     }
 }
@@ -156,6 +169,8 @@ impl FusionParams {
                 self.reassociation_free_radius_m,
             ),
             ("impostor_memory_s", self.impostor_memory_s),
+            ("others_memory_s", self.others_memory_s),
+            ("others_separation_m", self.others_separation_m),
             ("camera_veto_on_track_m", self.camera_veto_on_track_m),
             ("camera_veto_margin_m", self.camera_veto_margin_m),
         ] {

@@ -522,3 +522,64 @@ fn a_camera_point_on_a_companion_at_the_gate_edge_does_not_pull_the_track() {
     assert_eq!(out.state, FusionState::Fused);
     assert_eq!(out.measurement_in_lidar, Some(at));
 }
+
+/// Someone who walked beside the leader, seen in the same scans more than a stride away,
+/// drifts into the grown gate while the leader is hidden, moving much like the leader: the
+/// velocity test alone would take them, but the leader cannot have been in two places at
+/// once, so they are refused and the leader is taken back when seen again.
+#[test]
+fn a_bystander_seen_beside_the_leader_is_not_taken_for_the_hidden_leader() {
+    let run = |params: FusionParams| {
+        let mut fsm = LeaderFusion::new(params).unwrap();
+        let mut secs = 0.0;
+        let start = Point2::new(2.0, 0.0);
+        while fsm.state() == FusionState::Bootstrap {
+            still(&mut fsm, secs, &[start], Some(start));
+            secs += 0.1;
+            assert!(secs < 2.0, "bootstrap never finished");
+        }
+        let t0 = secs;
+        let leader_at = |t: f64| Point2::new(2.0 + t, 0.0);
+        // One metre to the side for 2 s, then (while the leader is hidden, from t = 2 s)
+        // closing in to 0.6 m at 0.5 m/s and walking on beside the leader's line.
+        let bystander_at = |t: f64| {
+            let closing = (t - 2.0).clamp(0.0, 0.8);
+            Point2::new(2.0 + t, 1.0 - 0.5 * closing)
+        };
+        let mut took_bystander = false;
+        let mut back = None;
+        while secs - t0 < 3.5 {
+            let t = secs - t0;
+            let hidden = (2.0..3.2).contains(&t);
+            let mut clusters = vec![bystander_at(t)];
+            if !hidden {
+                clusters.push(leader_at(t));
+            }
+            let out = still(&mut fsm, secs, &clusters, None);
+            if out.measurement_in_lidar == Some(bystander_at(t)) {
+                took_bystander = true;
+            }
+            if t >= 3.2 && back.is_none() && out.measurement_in_lidar == Some(leader_at(t)) {
+                back = Some(t - 3.2);
+            }
+            secs += 0.05;
+        }
+        (took_bystander, back, fsm.stats().reassociations_refused)
+    };
+    let (took, back, refused) = run(FusionParams::default());
+    assert!(!took, "the bystander was taken for the hidden leader");
+    assert!(refused >= 1);
+    let back = back.expect("the leader was never taken back");
+    assert!(back < 0.2, "the leader was taken back only after {back} s");
+    // The same walk without the rule (nobody is ever far enough to count as someone else):
+    // the velocity test takes the bystander, so the rule is what refuses them.
+    let blind = FusionParams {
+        others_separation_m: 100.0,
+        ..FusionParams::default()
+    };
+    let (took, _, _) = run(blind);
+    assert!(
+        took,
+        "without the rule the bystander should have been taken"
+    );
+}

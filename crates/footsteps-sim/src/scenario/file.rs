@@ -6,7 +6,7 @@ use super::{
 };
 use crate::appearance::AppearanceBank;
 use crate::error::{SimError, check_finite, check_non_negative, check_positive, check_probability};
-use crate::geometry::Circle;
+use crate::geometry::{Circle, Segment};
 use crate::map::SimMap;
 use crate::person::{Behaviour, WalkerParams, Waypoint};
 use crate::robot::{Footprint, RobotParams};
@@ -442,11 +442,61 @@ fn validate_walker(file: &Path, field: &str, w: &WalkerParams) -> Result<(), Sim
     Ok(())
 }
 
+/// The least distance (m) between two segments.
+fn segment_distance(a: &Segment, b: &Segment) -> f64 {
+    if a.intersects(b) {
+        return 0.0;
+    }
+    a.distance_to_point(b.a)
+        .min(a.distance_to_point(b.b))
+        .min(b.distance_to_point(a.a))
+        .min(b.distance_to_point(a.b))
+}
+
+/// A route leg must leave room for the walker's body beside every wall: the simulated
+/// people do not collide with walls, so a leg drawn through a pillar would be walked
+/// through it, and the leader's footsteps would lead the robot into it.
+fn check_route_clearance(
+    file: &Path,
+    field: &str,
+    p: &PersonSpec,
+    route: &[Waypoint],
+    map: &SimMap,
+) -> Result<(), SimError> {
+    let clearance = p.params.body_radius_m;
+    let mut from = p.start.position();
+    for (i, w) in route.iter().enumerate() {
+        let leg = Segment::new(from, w.position);
+        if let Some((wall, gap)) = map
+            .segments()
+            .iter()
+            .map(|wall| (wall, segment_distance(&leg, wall)))
+            .min_by(|x, y| x.1.total_cmp(&y.1))
+            .filter(|&(_, gap)| gap < clearance)
+        {
+            return Err(SimError::invalid(
+                file,
+                format!("{field}.route[{i}].to"),
+                format!("[{}, {}]", w.position.x, w.position.y),
+                format!(
+                    "the leg from ({:.2}, {:.2}) passes {gap:.2} m from the wall \
+                     ({:.2}, {:.2})–({:.2}, {:.2}), less than the body radius {clearance} m: \
+                     add a waypoint to walk around it",
+                    from.x, from.y, wall.a.x, wall.a.y, wall.b.x, wall.b.y
+                ),
+            ));
+        }
+        from = w.position;
+    }
+    Ok(())
+}
+
 fn validate_person(
     file: &Path,
     field: &str,
     p: &PersonSpec,
     bank: &AppearanceBank,
+    map: &SimMap,
 ) -> Result<(), SimError> {
     check_non_negative(file, &format!("{field}.start_time_s"), p.start_time_s)?;
     if !p.start.is_finite() {
@@ -479,6 +529,7 @@ fn validate_person(
             }
             check_non_negative(file, &format!("{wf}.stop_s"), w.stop_s)?;
         }
+        check_route_clearance(file, field, p, route, map)?;
     }
     if let Behaviour::Alongside { offset_in_leader } = &p.behaviour
         && !offset_in_leader.is_finite()
@@ -570,9 +621,9 @@ pub(super) fn validate(s: &Scenario) -> Result<(), SimError> {
             "the leader needs at least one waypoint",
         ));
     }
-    validate_person(file, "leader", &s.leader, &s.appearance)?;
+    validate_person(file, "leader", &s.leader, &s.appearance, &s.map)?;
     for (i, p) in s.pedestrians.iter().enumerate() {
-        validate_person(file, &format!("pedestrian[{i}]"), p, &s.appearance)?;
+        validate_person(file, &format!("pedestrian[{i}]"), p, &s.appearance, &s.map)?;
     }
     for (i, o) in s.obstacles.iter().enumerate() {
         let field = format!("obstacle[{i}]");
