@@ -83,14 +83,24 @@ fn lab_on_the_footsteps() {
 }
 
 #[test]
-fn a_leader_walking_through_a_pillar_is_not_followed_into_it() {
-    // In scenarios/lab.toml the simulated leader walks through a pillar's corner: on its
-    // footsteps the robot must stop short of the pillar rather than hit it.
-    let run = follow(
-        &scenario("lab.toml"),
-        SupervisorParams::default(),
-        |_, _| {},
-    );
+fn a_leader_walking_through_an_obstacle_is_not_followed_into_it() {
+    // Simulated people walk through anything that is not a wall: a crate put on the lab
+    // leader's leg from (6.0, 4.4) to (4.6, 4.6) lies on their footsteps, and on them the
+    // robot must stop short of it rather than hit it.
+    let mut lab = scenario("lab.toml");
+    let (x0, x1, y0, y1) = (5.1, 5.5, 4.3, 4.7);
+    lab.obstacles.push(footsteps_sim::ObstacleSpec {
+        name: "crate".into(),
+        shape: footsteps_sim::ObstacleShape::Polygon(vec![
+            Point2::new(x0, y0),
+            Point2::new(x1, y0),
+            Point2::new(x1, y1),
+            Point2::new(x0, y1),
+        ]),
+        appear_s: 0.0,
+        vanish_s: None,
+    });
+    let run = follow(&lab, SupervisorParams::default(), |_, _| {});
     assert!(run.collisions.is_empty(), "{:?}", run.collisions);
     let blocked = run
         .states
@@ -99,8 +109,8 @@ fn a_leader_walking_through_a_pillar_is_not_followed_into_it() {
         .count();
     assert!(blocked > 100, "blocked for {blocked} steps");
     let pillar = |p: Point2| {
-        let dx = (5.0 - p.x).max(p.x - 5.4).max(0.0);
-        let dy = (5.2 - p.y).max(p.y - 5.6).max(0.0);
+        let dx = (x0 - p.x).max(p.x - x1).max(0.0);
+        let dy = (y0 - p.y).max(p.y - y1).max(0.0);
         dx.hypot(dy)
     };
     let nearest = run
@@ -110,7 +120,7 @@ fn a_leader_walking_through_a_pillar_is_not_followed_into_it() {
         .fold(f64::INFINITY, f64::min);
     assert!(
         nearest - 0.3 >= 0.3,
-        "footprint {:.3} m from the pillar",
+        "footprint {:.3} m from the crate",
         nearest - 0.3
     );
     // One stop, not a flicker between slowing and blocked.

@@ -50,6 +50,12 @@ fn taught_path_is_repeated_within_five_centimetres() {
     teach.leader.start_time_s = teach.duration_s + 1.0;
     // (The simulator still tests collisions with a hidden person: park it far away.)
     teach.leader.start = Pose2::new(-50.0, -50.0, 0.0);
+    // Its route stays there too: a leg from there into the room crosses the walls.
+    teach.leader.behaviour = footsteps_sim::Behaviour::Route(vec![footsteps_sim::Waypoint {
+        position: teach.leader.start.position(),
+        speed_m_s: 1.0,
+        stop_s: 0.0,
+    }]);
     check_start(&loaded.path, teach.robot.start, &StartTolerance::default()).unwrap();
     let run = repeat(&teach, SupervisorParams::default(), &loaded.path);
     assert!(run.collisions.is_empty(), "{:?}", run.collisions);

@@ -16,7 +16,7 @@ use footsteps_control::{
 };
 use footsteps_core::{Frame, Message, Point2, Pose2, Timestamp, Twist};
 use footsteps_path::{ClothoidPath, PathFile, PathMetadata};
-use footsteps_sim::{Scenario, SimEvent, Simulator};
+use footsteps_sim::{Behaviour, Scenario, SimEvent, Simulator, Waypoint};
 use serde::Serialize;
 use std::path::PathBuf;
 
@@ -145,6 +145,13 @@ pub fn repeat(args: &RepeatArgs) -> anyhow::Result<RepeatSummary> {
     scenario.leader.hidden_before_start = true;
     scenario.leader.start_time_s = scenario.duration_s + 1.0;
     scenario.leader.start = Pose2::new(-1e3, -1e3, 0.0);
+    // Its route stays there too: a leg from the parking place into the room would cross
+    // the walls, which the scenario check refuses.
+    scenario.leader.behaviour = Behaviour::Route(vec![Waypoint {
+        position: scenario.leader.start.position(),
+        speed_m_s: 1.0,
+        stop_s: 0.0,
+    }]);
 
     let mut sim = Simulator::new(&scenario, seed)?;
     let robot_from_lidar = sim.mounts().robot_from_lidar;
