@@ -179,7 +179,12 @@ pub fn run_pipeline_observed(
                     }
                     if let (Message::Scan(_), Some(update)) = (message, follower.last_update()) {
                         if let Some(estimate) = &update.estimate {
-                            score.identity(estimate.position, &out.truth);
+                            // While the fusion has lost the leader the world filter only
+                            // predicts, through wherever its motion model leads: nobody is
+                            // taken for the leader then, so there is no identity to score.
+                            if update.fusion.state.is_tracking() {
+                                score.identity(estimate.position, &out.truth);
+                            }
                             if options.keep_traces {
                                 traces.leader_filtered.push(estimate.position);
                             }

@@ -14,9 +14,9 @@ use std::collections::BTreeMap;
 pub struct IdentityScore {
     /// Times the estimate moved from the leader onto a pedestrian (within 0.6 m of a
     /// pedestrian, more than 0.4 m from the leader and over twice as far from the leader
-    /// as from the pedestrian).
+    /// as from the pedestrian), counted on scans where the fusion tracks someone.
     pub switches: usize,
-    /// Scans with a leader estimate.
+    /// Scans with a leader estimate while the fusion tracks someone (not lost).
     pub scans_with_estimate: usize,
     /// Scans whose estimate sat on a pedestrian.
     pub scans_on_pedestrian: usize,
