@@ -327,3 +327,39 @@ fn following_embeds_only_the_boxes_it_must_judge() {
     assert_eq!(est.leader.unwrap().bbox.x, 310.0);
     assert_eq!(count.load(Ordering::SeqCst), 15);
 }
+
+/// Once the caller has lost the leader, the drift gate around their last box is stale:
+/// after `forget_position` every box is judged by appearance, so the leader found at the
+/// other side of the image is taken back and a stranger there is still refused.
+#[test]
+fn after_forget_position_the_leader_is_found_anywhere_in_the_image() {
+    let trained = || {
+        let mut id = identifier();
+        for i in 0..=10 {
+            id.step_observations(
+                &frame(0.1 * f64::from(i), vec![person(300.0, 100.0, RED)]),
+                None,
+            )
+            .unwrap();
+        }
+        assert_eq!(id.phase(), Phase::Following);
+        id
+    };
+    // Two seconds later the leader stands 250 px away: outside the gate around the last box.
+    let far = || {
+        frame(
+            3.0,
+            vec![person(50.0, 60.0, RED), person(560.0, 60.0, GREEN)],
+        )
+    };
+    let est = trained().step_observations(&far(), None).unwrap();
+    assert!(est.leader.is_none());
+    assert_eq!(est.candidates[0].verdict, Verdict::OutsideGate);
+    let mut id = trained();
+    id.forget_position();
+    assert_eq!(id.last_leader_box(), None);
+    let est = id.step_observations(&far(), None).unwrap();
+    assert_eq!(est.leader.unwrap().bbox.x, 50.0);
+    assert_eq!(est.candidates[0].verdict, Verdict::Leader);
+    assert_eq!(est.candidates[1].verdict, Verdict::Stranger);
+}

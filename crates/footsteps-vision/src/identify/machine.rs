@@ -121,6 +121,14 @@ impl LeaderIdentifier {
         self.last_box
     }
 
+    /// The leader is lost (the caller's tracking says so): forget where their box was,
+    /// so that the next detection steps judge every box by appearance instead of only
+    /// those in the drift gate around a stale position, and stop the image tracker.
+    pub fn forget_position(&mut self) {
+        self.last_box = None;
+        self.tracking = false;
+    }
+
     fn advance_clock(&mut self, stamp: Timestamp) -> Result<(), IdentifyError> {
         if let Some(previous) = self.previous
             && stamp < previous

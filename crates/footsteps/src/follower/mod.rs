@@ -427,7 +427,7 @@ impl Follower {
     fn on_people(&mut self, people: &PersonObservations) -> Result<(), FollowerError> {
         people.intrinsics.validate()?;
         let prior_in_lidar = self.tracker.prior_in_lidar(people.stamp);
-        let prior = prior_in_lidar.and_then(|p| self.prior_pixel(p, &people.intrinsics));
+        let prior = self.vision_prior(prior_in_lidar, &people.intrinsics);
         // The simulated camera gives boxes, not images, so there is no image tracker to
         // run between detection steps; the geometric gate around the filter's prior plays
         // its part, and the CNN runs every `detect_every` frames as in the paper.
@@ -465,10 +465,10 @@ impl Follower {
 
     fn on_camera(&mut self, frame: &CameraFrame) -> Result<(), FollowerError> {
         frame.validate()?;
-        let prior = self
-            .tracker
-            .prior_in_lidar(frame.stamp)
-            .and_then(|p| self.prior_pixel(p, &frame.intrinsics));
+        if self.identifier.is_none() {
+            return Err(FollowerError::NoDetector);
+        }
+        let prior = self.vision_prior(self.tracker.prior_in_lidar(frame.stamp), &frame.intrinsics);
         let Some(identifier) = self.identifier.as_mut() else {
             return Err(FollowerError::NoDetector);
         };
@@ -486,6 +486,24 @@ impl Follower {
             self.tracker.on_camera_point(frame.stamp, point)?;
         }
         Ok(())
+    }
+
+    /// The vision gate's prior: the filter's prediction in the image while the fusion
+    /// tracks the leader. Once it has lost them the prediction only drifts (it circled a
+    /// room for 18 s in a lab run and kept the leader's box out of the gate), so the
+    /// recogniser forgets the last box too and judges every box by appearance.
+    fn vision_prior(
+        &mut self,
+        prior_in_lidar: Option<Point2>,
+        intrinsics: &CameraIntrinsics,
+    ) -> Option<LeaderPrior> {
+        if self.fusion_state == FusionState::Lost {
+            if let Some(identifier) = self.identifier.as_mut() {
+                identifier.forget_position();
+            }
+            return None;
+        }
+        prior_in_lidar.and_then(|p| self.prior_pixel(p, intrinsics))
     }
 
     fn prior_pixel(
