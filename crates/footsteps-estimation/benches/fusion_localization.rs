@@ -66,6 +66,7 @@ fn bench(c: &mut Criterion) {
                 fsm.step(&FusionInput {
                     stamp: Timestamp::from_nanos(k * 50_000_000),
                     clusters_in_lidar: black_box(&clusters),
+                    clusters_partly_hidden: &[],
                     camera_in_lidar: Some(clusters[2]),
                     prev_lidar_from_lidar: Pose2::IDENTITY,
                     prior_in_lidar: None,

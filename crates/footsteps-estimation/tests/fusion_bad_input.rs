@@ -176,6 +176,7 @@ fn timestamps_going_backwards_are_refused_on_every_input() {
     let step = |stamp| FusionInput {
         stamp,
         clusters_in_lidar: &[],
+        clusters_partly_hidden: &[],
         camera_in_lidar: None,
         prev_lidar_from_lidar: Pose2::IDENTITY,
         prior_in_lidar: None,

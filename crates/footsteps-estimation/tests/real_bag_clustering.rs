@@ -237,6 +237,7 @@ fn clusters_and_tracks_follow_the_annotated_people_of_the_real_bag() {
                 .step(&FusionInput {
                     stamp: fx.scans[k].stamp,
                     clusters_in_lidar: &candidates[k],
+                    clusters_partly_hidden: &[],
                     camera_in_lidar: None,
                     prev_lidar_from_lidar: motion,
                     prior_in_lidar: None,

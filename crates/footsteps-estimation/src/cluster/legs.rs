@@ -92,6 +92,7 @@ pub(super) fn merge_legs(clusters: &[Cluster], params: &ClusterParams, wrap: boo
                     first_cluster: i,
                     second_cluster: Some(j),
                     is_person_candidate: true,
+                    partly_hidden: false,
                 }
             }
             None => Object {
@@ -102,6 +103,7 @@ pub(super) fn merge_legs(clusters: &[Cluster], params: &ClusterParams, wrap: boo
                 first_cluster: i,
                 second_cluster: None,
                 is_person_candidate: c.width_m <= params.max_person_width_m,
+                partly_hidden: false,
             },
         };
         objects.push(object);

@@ -8,7 +8,8 @@
 //! out far away). Segments poorer than [`ClusterParams::min_points`] are discarded. When
 //! the scan covers the full circle, the last and the first segment are neighbours across
 //! the seam and are merged if they touch. Finally two leg-sized clusters that are close in
-//! scan order and closer than a body width are merged into one person candidate.
+//! scan order and closer than a body width are merged into one person candidate, and an
+//! object with something nearer right beside an outer edge is marked partly hidden.
 //!
 //! ```text
 //!  beams  ─────────────────────────────────────────────▶ (scan order)
@@ -48,6 +49,7 @@
 //! ```
 
 mod legs;
+mod occlusion;
 mod params;
 mod segment;
 #[cfg(test)]
@@ -151,6 +153,10 @@ pub struct Object {
     /// Whether the object is person-sized: a leg pair, or a single cluster no wider than
     /// [`ClusterParams::max_person_width_m`].
     pub is_person_candidate: bool,
+    /// Whether something nearer borders one of the object's outer edges in the scan
+    /// ([`ClusterParams::occluder_margin_m`]), so part of it may be hidden and its
+    /// centroid off its centre.
+    pub partly_hidden: bool,
 }
 
 /// Partial failures and notable events of one clustering call.
@@ -240,7 +246,9 @@ impl LaserClusterer {
         self.last_beam_count = Some(scan.len());
         let directions = self.directions.get(scan);
         let clusters = segment::segment_scan(scan, directions, &self.params, &mut warnings);
-        let objects = legs::merge_legs(&clusters, &self.params, segment::covers_full_circle(scan));
+        let full_circle = segment::covers_full_circle(scan);
+        let mut objects = legs::merge_legs(&clusters, &self.params, full_circle);
+        occlusion::mark_partly_hidden(scan, &clusters, &mut objects, &self.params, full_circle);
         Ok(ClusterOutput {
             stamp: scan.stamp,
             clusters,

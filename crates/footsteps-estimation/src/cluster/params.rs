@@ -38,6 +38,13 @@ pub struct ClusterParams {
     /// How many clusters ahead in scan order the leg merger looks for a partner. Default 2
     /// (one small clutter cluster may lie between two legs). Keeps merging O(n).
     pub leg_search_window: usize,
+    /// How many beams beside an object's outer edges are looked at for something in
+    /// front of it. Default 2; 0 never marks an object [`super::Object::partly_hidden`].
+    pub occluder_beams: usize,
+    /// A return beside an object's edge that is nearer than the edge's return by more
+    /// than this (m) hides part of the object. Default 0.2 m: well above the depth of a
+    /// leg or a body, so a person's own legs or a wall behind them never count.
+    pub occluder_margin_m: f64,
 }
 
 impl Default for ClusterParams {
@@ -53,6 +60,8 @@ impl Default for ClusterParams {
             max_leg_pair_distance_m: 0.55,
             max_person_width_m: 0.80,
             leg_search_window: 2,
+            occluder_beams: 2,
+            occluder_margin_m: 0.2,
         }
     }
 }
@@ -65,6 +74,7 @@ impl ClusterParams {
             ("max_leg_width_m", self.max_leg_width_m),
             ("max_leg_pair_distance_m", self.max_leg_pair_distance_m),
             ("max_person_width_m", self.max_person_width_m),
+            ("occluder_margin_m", self.occluder_margin_m),
         ];
         for (field, value) in positive {
             if !(value.is_finite() && value > 0.0) {

@@ -378,6 +378,73 @@ fn legs_straddling_the_seam_pair_up() {
     );
 }
 
+/// A person stepping out from behind a table's corner is partly hidden; the same person
+/// in full view, in front of a wall, or with a leg half behind their own other leg is not.
+#[test]
+fn a_person_half_behind_a_corner_is_marked_partly_hidden() {
+    // The table's edge ends on the line of sight just left of the person's right side.
+    let corner = |y_end: f64| Shape::Wall {
+        a: Point2::new(1.5, -1.0),
+        b: Point2::new(1.5, y_end),
+    };
+    let person_at = Point2::new(3.0, 0.0);
+    let single_person =
+        |o: &&Object| o.is_person_candidate && o.centroid_in_lidar.distance(person_at) < 0.4;
+    for scan_of in [bag_scan as fn(&[Shape]) -> LaserScan, rplidar_scan] {
+        // The corner covers the right leg and half of the left one.
+        let [left, right] = legs_at(person_at, 0.25);
+        let behind = scan_of(&[left, right, corner(0.06)]);
+        let out = run(&behind);
+        let people: Vec<&Object> = out.objects.iter().filter(single_person).collect();
+        assert_eq!(people.len(), 1, "{:?}", out.objects);
+        assert!(people[0].partly_hidden, "{:?}", people[0]);
+
+        // The corner well clear of the person: in full view.
+        let [left, right] = legs_at(person_at, 0.25);
+        let clear = scan_of(&[left, right, corner(-0.4)]);
+        let out = run(&clear);
+        let people: Vec<&Object> = out.objects.iter().filter(single_person).collect();
+        assert_eq!(people.len(), 1, "{:?}", out.objects);
+        assert!(!people[0].partly_hidden, "{:?}", people[0]);
+
+        // A wall behind the person is no occluder.
+        let [left, right] = legs_at(person_at, 0.25);
+        let wall = Shape::Wall {
+            a: Point2::new(3.4, -3.0),
+            b: Point2::new(3.4, 3.0),
+        };
+        let out = run(&scan_of(&[left, right, wall]));
+        assert!(
+            out.objects
+                .iter()
+                .filter(|o| o.kind == ObjectKind::LegPair)
+                .all(|o| !o.partly_hidden),
+            "{:?}",
+            out.objects
+        );
+    }
+    // Switched off, nothing is marked.
+    let [left, right] = legs_at(person_at, 0.25);
+    let params = ClusterParams {
+        occluder_beams: 0,
+        ..ClusterParams::default()
+    };
+    let out = cluster_scan(&rplidar_scan(&[left, right, corner(0.06)]), &params).unwrap();
+    assert!(out.objects.iter().all(|o| !o.partly_hidden));
+}
+
+#[test]
+fn a_bad_occluder_margin_is_an_error_naming_the_field() {
+    for value in [0.0, -0.1, f64::NAN] {
+        let params = ClusterParams {
+            occluder_margin_m: value,
+            ..ClusterParams::default()
+        };
+        let err = LaserClusterer::new(params).unwrap_err().to_string();
+        assert!(err.contains("occluder_margin_m"), "{err}");
+    }
+}
+
 fn range_strategy() -> impl Strategy<Value = f32> {
     prop_oneof![
         6 => 0.0f32..12.0,

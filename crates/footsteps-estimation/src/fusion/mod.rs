@@ -142,6 +142,10 @@ pub struct FusionInput<'a> {
     pub stamp: Timestamp,
     /// Centroids of the person-candidate objects of this scan (m, ⟨L_k⟩).
     pub clusters_in_lidar: &'a [Point2],
+    /// For each of `clusters_in_lidar`, whether something nearer hides part of it
+    /// ([`crate::cluster::Object::partly_hidden`]); shorter (or empty) means the rest are
+    /// fully seen.
+    pub clusters_partly_hidden: &'a [bool],
     /// The camera's leader point (box centre + depth) projected into ⟨L_k⟩, if the vision
     /// stage identified the leader in a frame taken at this scan's time.
     pub camera_in_lidar: Option<Point2>,
@@ -572,8 +576,16 @@ impl LeaderFusion {
             && let Some(cluster) =
                 measurement.filter(|c| c.distance(prediction) > p.reassociation_free_radius_m)
         {
+            let partly_hidden =
+                index.is_some_and(|i| input.clusters_partly_hidden.get(i) == Some(&true));
             let verdict = if self.seen_beside_leader(cluster) {
                 self.refuse_reappearing(input.stamp, cluster)
+            } else if partly_hidden {
+                // Half behind the thing that hid them, a person's centroid slides along
+                // the body as more of it comes out: their velocity is judged only from
+                // sightings in full view.
+                self.reappearing = None;
+                Reappearance::Pending
             } else {
                 self.confirm_reappearing(lidar_from_prev, input.stamp, cluster, velocity)
             };

@@ -24,6 +24,7 @@ fn moving(
     let input = FusionInput {
         stamp: t(secs),
         clusters_in_lidar: clusters,
+        clusters_partly_hidden: &[],
         camera_in_lidar: camera,
         prev_lidar_from_lidar: motion,
         prior_in_lidar: None,
@@ -235,6 +236,7 @@ fn a_prior_from_the_global_filter_centres_the_gate() {
     let input = FusionInput {
         stamp: t(secs),
         clusters_in_lidar: &[Point2::new(2.1, 0.0), Point2::new(1.0, 0.0)],
+        clusters_partly_hidden: &[],
         camera_in_lidar: None,
         prev_lidar_from_lidar: Pose2::IDENTITY,
         prior_in_lidar: Some(Point2::new(2.0, 0.0)),
@@ -252,6 +254,7 @@ fn bad_input_is_an_error_or_a_counted_skip_never_a_panic() {
     let input = FusionInput {
         stamp: t(secs - 1.0),
         clusters_in_lidar: &[],
+        clusters_partly_hidden: &[],
         camera_in_lidar: None,
         prev_lidar_from_lidar: Pose2::IDENTITY,
         prior_in_lidar: None,
@@ -471,6 +474,7 @@ fn the_velocity_is_learnt_while_a_good_prior_centres_the_gate() {
         let input = FusionInput {
             stamp: t(secs),
             clusters_in_lidar: &[at],
+            clusters_partly_hidden: &[],
             camera_in_lidar: Some(at),
             prev_lidar_from_lidar: Pose2::IDENTITY,
             // A perfect prior.
@@ -581,5 +585,66 @@ fn a_bystander_seen_beside_the_leader_is_not_taken_for_the_hidden_leader() {
     assert!(
         took,
         "without the rule the bystander should have been taken"
+    );
+}
+
+/// A bystander stepping out from behind furniture while the leader is hidden: half behind
+/// it, the centroid of their returns slides along their body, so over the first sightings
+/// they seem to move like the leader. Judged only on sightings in full view, they are
+/// refused; judged on all of them, they are taken for the leader.
+#[test]
+fn a_bystander_half_behind_furniture_is_judged_only_in_full_view() {
+    let run = |flag_partly_hidden: bool| -> (bool, u64) {
+        let (mut fsm, mut secs) = bootstrapped(Point2::new(2.0, 0.0));
+        let t0 = secs;
+        while secs - t0 < 2.0 {
+            still(&mut fsm, secs, &[Point2::new(2.0 + (secs - t0), 0.0)], None);
+            secs += 0.05;
+        }
+        let hidden_from = secs - t0;
+        // The bystander's body walks (−0.3, −0.8) m/s, a velocity gap of 1.53 m/s from the
+        // leader's (1, 0); while half hidden (the first 0.4 s) the centroid's bias slides
+        // at (0.6, 0.1) m/s, so the centroid seems to walk (0.3, −0.7): a gap of 0.99.
+        let body = |tau: f64| Point2::new(5.0 - 0.3 * (tau - 0.5), -0.3 - 0.8 * (tau - 0.5));
+        let mut taken = false;
+        while secs - t0 < hidden_from + 2.0 {
+            let tau = secs - t0 - hidden_from;
+            let mut clusters = Vec::new();
+            let mut hidden = Vec::new();
+            if tau >= 0.5 {
+                let half_hidden = tau < 0.9;
+                let bias = if half_hidden {
+                    Point2::new(0.6, 0.1) * (tau - 0.9)
+                } else {
+                    Point2::ORIGIN
+                };
+                clusters.push(body(tau) + bias);
+                hidden.push(flag_partly_hidden && half_hidden);
+            }
+            let out = fsm
+                .step(&FusionInput {
+                    stamp: t(secs),
+                    clusters_in_lidar: &clusters,
+                    clusters_partly_hidden: &hidden,
+                    camera_in_lidar: None,
+                    prev_lidar_from_lidar: Pose2::IDENTITY,
+                    prior_in_lidar: None,
+                })
+                .unwrap();
+            if out.measurement_in_lidar.is_some() {
+                taken = true;
+            }
+            secs += 0.05;
+        }
+        (taken, fsm.stats().reassociations_refused)
+    };
+    let (taken, refused) = run(true);
+    assert!(!taken, "the bystander was taken for the hidden leader");
+    assert!(refused >= 1, "the bystander was never judged");
+    // The control: with every sighting counted, the sliding centroid passes the test.
+    let (taken_blind, _) = run(false);
+    assert!(
+        taken_blind,
+        "the velocity test alone should have been fooled"
     );
 }

@@ -424,7 +424,7 @@ impl LeaderTracker {
             }
             _ => None,
         };
-        let candidates: Vec<Point2> = clusters
+        let candidate_objects: Vec<&Object> = clusters
             .person_candidates()
             .filter(|o| {
                 structure.is_none_or(|field| {
@@ -438,8 +438,12 @@ impl LeaderTracker {
                     )
                 })
             })
+            .collect();
+        let candidates: Vec<Point2> = candidate_objects
+            .iter()
             .map(|o| o.centroid_in_lidar)
             .collect();
+        let partly_hidden: Vec<bool> = candidate_objects.iter().map(|o| o.partly_hidden).collect();
         let camera = match self.camera {
             Some((t, p)) if scan.stamp.secs_since(t).abs() <= self.params.max_camera_age_s => {
                 Some(p)
@@ -458,6 +462,7 @@ impl LeaderTracker {
         let out = fusion.step(&FusionInput {
             stamp: scan.stamp,
             clusters_in_lidar: &candidates,
+            clusters_partly_hidden: &partly_hidden,
             camera_in_lidar: camera,
             prev_lidar_from_lidar: motion,
             prior_in_lidar: prior,
