@@ -31,6 +31,7 @@ pub use geometry::point::Point2;
 pub use geometry::pose::{Pose2, PoseTransform};
 pub use map::{OCCUPIED_THRESHOLD, OccupancyGrid};
 pub use messages::Message;
+pub use messages::beams::BeamDirections;
 pub use messages::camera::{CameraFrame, CameraIntrinsics, DepthImage};
 pub use messages::odometry::Odometry;
 pub use messages::person::{BoxPx, PersonObservation, PersonObservations};

@@ -1,3 +1,4 @@
+pub(crate) mod beams;
 pub(crate) mod camera;
 pub(crate) mod odometry;
 pub(crate) mod person;

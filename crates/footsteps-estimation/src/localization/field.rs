@@ -120,7 +120,8 @@ impl SignedDistanceField {
         if !(u >= 0.0 && v >= 0.0 && u < (self.width - 1) as f64 && v < (self.height - 1) as f64) {
             return (self.max_distance_m, Point2::ORIGIN);
         }
-        let (iu, iv) = (u.floor() as usize, v.floor() as usize);
+        // u, v ≥ 0 here, so truncation is the floor (and no libm call).
+        let (iu, iv) = (u as usize, v as usize);
         let (fu, fv) = (u - iu as f64, v - iv as f64);
         let at = |x: usize, y: usize| self.distance_m[y * self.width + x] as f64;
         let (d00, d10, d01, d11) = (

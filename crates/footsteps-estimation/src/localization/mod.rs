@@ -27,8 +27,11 @@ mod matcher;
 
 pub use field::SignedDistanceField;
 
-use footsteps_core::{LaserScan, MessageError, OccupancyGrid, Point2, Pose2, Timestamp};
+use footsteps_core::{
+    BeamDirections, LaserScan, MessageError, OccupancyGrid, Point2, Pose2, Timestamp,
+};
 use matcher::{MatchSettings, align};
+use std::sync::Arc;
 use thiserror::Error;
 
 /// Why a localisation call failed; the localiser's state is unchanged after an error.
@@ -248,7 +251,9 @@ pub struct LocalizationStats {
 /// docs.
 #[derive(Debug, Clone)]
 pub struct MapLocalizer {
-    field: SignedDistanceField,
+    /// Shared: the tracker clones its localiser on every scan to commit only a whole
+    /// step, and copying the field (hundreds of kB) was a tenth of the scan's time.
+    field: Arc<SignedDistanceField>,
     params: LocalizerParams,
     robot_from_lidar: Pose2,
     world_from_robot: Pose2,
@@ -256,6 +261,7 @@ pub struct MapLocalizer {
     last_odom: Option<(Timestamp, Pose2)>,
     stats: LocalizationStats,
     points_in_robot: Vec<Point2>,
+    beams: BeamDirections,
 }
 
 impl MapLocalizer {
@@ -276,7 +282,7 @@ impl MapLocalizer {
                 return Err(LocalizationError::NonFinitePose { what, pose });
             }
         }
-        let field = SignedDistanceField::from_grid(map, params.max_distance_m)?;
+        let field = Arc::new(SignedDistanceField::from_grid(map, params.max_distance_m)?);
         Ok(Self {
             field,
             params,
@@ -285,6 +291,7 @@ impl MapLocalizer {
             last_odom: None,
             stats: LocalizationStats::default(),
             points_in_robot: Vec::new(),
+            beams: BeamDirections::new(),
         })
     }
 
@@ -354,7 +361,8 @@ impl MapLocalizer {
         self.points_in_robot.clear();
         let robot_from_lidar = self.robot_from_lidar.to_transform();
         self.points_in_robot.extend(
-            scan.valid_points()
+            self.beams
+                .valid_points(scan)
                 .step_by(p.beam_stride)
                 .map(|(_, point_in_lidar)| robot_from_lidar.transform_point(point_in_lidar)),
         );

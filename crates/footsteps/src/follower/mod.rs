@@ -30,8 +30,8 @@ pub use state::{FollowerEvent, FollowerState};
 
 use footsteps_control::{ControlInput, DriveMode, EstimatorStatus, LeaderStatus, Supervisor};
 use footsteps_core::{
-    CameraFrame, CameraIntrinsics, LaserScan, Message, OccupancyGrid, Odometry, PersonObservations,
-    Point2, Pose2, Timestamp, Twist,
+    BeamDirections, CameraFrame, CameraIntrinsics, LaserScan, Message, OccupancyGrid, Odometry,
+    PersonObservations, Point2, Pose2, Timestamp, Twist,
 };
 use footsteps_estimation::camera::{CameraParams, box_depth};
 use footsteps_estimation::filter::LeaderEstimate;
@@ -89,6 +89,7 @@ pub struct Follower {
     reconstructor: PathReconstructor,
     supervisor: Supervisor,
     scan_in_robot: Vec<Point2>,
+    beams: BeamDirections,
     have_scan: bool,
     last_update: Option<LeaderUpdate>,
     odom_at_last_scan: Option<Pose2>,
@@ -155,6 +156,7 @@ impl Follower {
             tracker,
             identifier,
             scan_in_robot: Vec::new(),
+            beams: BeamDirections::new(),
             have_scan: false,
             last_update: None,
             odom_at_last_scan: None,
@@ -291,7 +293,8 @@ impl Follower {
         let robot_from_lidar = self.params.mounting.robot_from_lidar.to_transform();
         self.scan_in_robot.clear();
         self.scan_in_robot.extend(
-            scan.valid_points()
+            self.beams
+                .valid_points(scan)
                 .map(|(_, p)| robot_from_lidar.transform_point(p)),
         );
         self.have_scan = true;
