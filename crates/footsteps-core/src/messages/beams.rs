@@ -4,12 +4,12 @@
 use super::scan::LaserScan;
 use crate::Point2;
 
-/// The sine and cosine of every beam of the last scan geometry seen, rebuilt only when the
+/// The unit vector of every beam of the last scan geometry seen, rebuilt only when the
 /// beam count or the angles change.
 #[derive(Debug, Clone, Default)]
 pub struct BeamDirections {
     key: Option<(usize, u64, u64)>,
-    sin_cos: Vec<(f64, f64)>,
+    directions: Vec<Point2>,
 }
 
 impl BeamDirections {
@@ -18,29 +18,35 @@ impl BeamDirections {
         Self::default()
     }
 
-    /// The valid returns of `scan` as `(beam index, point in ⟨L⟩)`, in beam order:
-    /// bit for bit what [`LaserScan::valid_points`] gives.
-    pub fn valid_points<'a>(
-        &'a mut self,
-        scan: &'a LaserScan,
-    ) -> impl Iterator<Item = (usize, Point2)> + 'a {
+    /// The unit vector of each beam of `scan`, in beam order.
+    pub fn get(&mut self, scan: &LaserScan) -> &[Point2] {
         let key = (
             scan.len(),
             scan.angle_min.to_bits(),
             scan.angle_increment.to_bits(),
         );
         if self.key != Some(key) {
-            self.sin_cos.clear();
-            self.sin_cos
-                .extend((0..scan.len()).map(|i| scan.angle(i).sin_cos()));
+            self.directions.clear();
+            self.directions
+                .extend((0..scan.len()).map(|i| Point2::from_angle(scan.angle(i))));
             self.key = Some(key);
         }
+        &self.directions
+    }
+
+    /// The valid returns of `scan` as `(beam index, point in ⟨L⟩)`, in beam order:
+    /// bit for bit what [`LaserScan::valid_points`] gives.
+    pub fn valid_points<'a>(
+        &'a mut self,
+        scan: &'a LaserScan,
+    ) -> impl Iterator<Item = (usize, Point2)> + 'a {
+        self.get(scan);
         scan.ranges
             .iter()
-            .zip(&self.sin_cos)
+            .zip(&self.directions)
             .enumerate()
             .filter(|(_, (r, _))| scan.is_valid_range(**r))
-            .map(|(i, (&r, &(sin, cos)))| (i, Point2::new(r as f64 * cos, r as f64 * sin)))
+            .map(|(i, (&r, d))| (i, Point2::new(r as f64 * d.x, r as f64 * d.y)))
     }
 }
 

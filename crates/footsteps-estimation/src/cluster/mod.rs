@@ -57,7 +57,7 @@ mod tests;
 
 pub use params::ClusterParams;
 
-use footsteps_core::{LaserScan, MessageError, Point2, Timestamp};
+use footsteps_core::{BeamDirections, LaserScan, MessageError, Point2, Timestamp};
 use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
@@ -209,7 +209,7 @@ impl ClusterOutput {
 #[derive(Debug, Clone)]
 pub struct LaserClusterer {
     params: ClusterParams,
-    directions: segment::DirectionCache,
+    directions: BeamDirections,
     last_beam_count: Option<usize>,
 }
 
@@ -219,7 +219,7 @@ impl LaserClusterer {
         params.validate()?;
         Ok(Self {
             params,
-            directions: segment::DirectionCache::default(),
+            directions: BeamDirections::new(),
             last_beam_count: None,
         })
     }

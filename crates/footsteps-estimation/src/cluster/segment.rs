@@ -4,32 +4,6 @@ use super::{Cluster, ClusterParams, ClusterWarnings};
 use footsteps_core::{LaserScan, Point2};
 use std::f64::consts::TAU;
 
-/// Unit vectors of every beam, rebuilt only when the scan geometry changes (saves two
-/// transcendental calls per beam on every scan of a fixed sensor).
-#[derive(Debug, Clone, Default)]
-pub(super) struct DirectionCache {
-    key: Option<(usize, u64, u64)>,
-    directions: Vec<Point2>,
-}
-
-impl DirectionCache {
-    /// The beam directions of `scan`.
-    pub(super) fn get(&mut self, scan: &LaserScan) -> &[Point2] {
-        let key = (
-            scan.len(),
-            scan.angle_min.to_bits(),
-            scan.angle_increment.to_bits(),
-        );
-        if self.key != Some(key) {
-            self.directions.clear();
-            self.directions
-                .extend((0..scan.len()).map(|i| Point2::from_angle(scan.angle(i))));
-            self.key = Some(key);
-        }
-        &self.directions
-    }
-}
-
 /// Whether the beam after the last one is the first one again (a 360° scanner).
 pub(super) fn covers_full_circle(scan: &LaserScan) -> bool {
     let step = scan.angle_increment.abs();
