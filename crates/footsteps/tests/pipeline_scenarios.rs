@@ -130,3 +130,18 @@ fn the_teach_loop_is_followed_to_its_end() {
     check(&report, 0.10, 0.20);
     assert!(report.expected.iter().all(|e| e.met), "{report:#?}");
 }
+
+#[test]
+fn a_colleague_stepping_out_from_behind_a_table_is_not_taken_for_the_leader() {
+    // Seeds 7 and 19 once switched to the colleague: half hidden by table 2's corner, the
+    // centroid of their returns slid like the hidden leader. lab does not meet the error
+    // bars yet (docs/EVALUATION.md), so only the identity, the walk and safety are asserted.
+    for seed in [7, 19] {
+        let report = run("lab.toml", seed, false);
+        let context = format!("lab seed {seed}: {report:#?}");
+        assert_eq!(report.identity_switches, 0, "{context}");
+        assert_eq!(report.collisions, 0, "{context}");
+        assert!(report.path_length_m > 15.0, "the walk is 16 m: {context}");
+        assert!(report.error_max_m < 0.35, "{context}");
+    }
+}
