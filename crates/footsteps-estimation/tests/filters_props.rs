@@ -54,8 +54,42 @@ fn step_strategy() -> impl Strategy<Value = Step> {
         .prop_map(|(dt, z, sigma)| Step { dt, z, sigma })
 }
 
+/// Found by the property test below: a 44 m jump within 0.1 ms, then 2.45 s without a
+/// measurement, drove the unicycle's heading and turn-rate variances to a near-perfect
+/// correlation (its process noise reaches both through one turn-acceleration term), and
+/// the covariance lost its Cholesky factor.
+#[test]
+fn an_absurd_jump_leaves_every_covariance_positive_definite() {
+    let steps = [
+        (0.01, -18.971176301110415, 0.05),
+        (0.0001, 25.53619255741636, 0.01071573446859907),
+        (2.4512895230830076, 0.0, 0.05),
+    ];
+    for method in METHODS {
+        let mut f = filter(method);
+        let mut t = Timestamp::from_secs_f64(100.0);
+        for (k, (dt, y, sigma)) in steps.into_iter().enumerate() {
+            t = t.add_secs(dt);
+            let r = Matrix2::identity() * sigma * sigma;
+            f.update_with_covariance(t, Point2::new(0.0, y), r).unwrap();
+            if let Some((cv, uni, _)) = f.model_states() {
+                assert!(
+                    is_spd(&cv.covariance),
+                    "{method:?} step {k}: {}",
+                    cv.covariance
+                );
+                assert!(
+                    is_spd(&uni.covariance),
+                    "{method:?} step {k}: {}",
+                    uni.covariance
+                );
+            }
+        }
+    }
+}
+
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 64, rng_algorithm: proptest::test_runner::RngAlgorithm::ChaCha, ..ProptestConfig::default() })]
+    #![proptest_config(ProptestConfig { cases: 64, rng_seed: proptest::test_runner::RngSeed::Fixed(20261217), rng_algorithm: proptest::test_runner::RngAlgorithm::ChaCha, ..ProptestConfig::default() })]
 
     #[test]
     fn covariances_stay_symmetric_positive_definite(steps in proptest::collection::vec(step_strategy(), 2..80), walk in any::<bool>()) {

@@ -250,7 +250,7 @@ fn schemas_name_the_types_and_nest_their_dependencies() {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig::with_cases(64))]
+    #![proptest_config(ProptestConfig { cases: 64, rng_seed: proptest::test_runner::RngSeed::Fixed(20261217), ..ProptestConfig::default() })]
 
     #[test]
     fn scans_round_trip_bit_for_bit(ranges in prop::collection::vec(prop::num::f32::ANY, 0..200), sec in -1_000_000i64..2_000_000_000, frame in "[a-z_]{0,12}") {

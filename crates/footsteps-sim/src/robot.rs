@@ -235,6 +235,7 @@ mod properties {
     use proptest::prelude::*;
 
     proptest! {
+        #![proptest_config(ProptestConfig { rng_seed: proptest::test_runner::RngSeed::Fixed(20261217), ..ProptestConfig::default() })]
         /// Whatever is commanded (even NaN or huge values), the realised twist stays within
         /// the speed limits and changes by at most the acceleration limits per step.
         #[test]

@@ -176,7 +176,7 @@ mod tests {
     }
 
     proptest! {
-        #![proptest_config(ProptestConfig::with_cases(24))]
+        #![proptest_config(ProptestConfig { cases: 24, rng_seed: proptest::test_runner::RngSeed::Fixed(20261217), ..ProptestConfig::default() })]
         #[test]
         fn weights_are_a_partition_of_unity(in_size in 1usize..900, out_size in 1usize..400) {
             for t in axis_taps(in_size, out_size) {

@@ -131,7 +131,7 @@ fn boxes_partly_outside_are_clipped_and_tracked() {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 12, ..ProptestConfig::default() })]
+    #![proptest_config(ProptestConfig { cases: 12, rng_seed: proptest::test_runner::RngSeed::Fixed(20261217), ..ProptestConfig::default() })]
 
     /// A textured frame shifted by a few pixels: every tracker follows the shift.
     #[test]

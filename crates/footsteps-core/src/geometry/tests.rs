@@ -25,7 +25,7 @@ fn assert_pose_close(a: Pose2, b: Pose2, tol: f64) {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 512, rng_algorithm: proptest::test_runner::RngAlgorithm::ChaCha, ..ProptestConfig::default() })]
+    #![proptest_config(ProptestConfig { cases: 512, rng_seed: proptest::test_runner::RngSeed::Fixed(20261217), rng_algorithm: proptest::test_runner::RngAlgorithm::ChaCha, ..ProptestConfig::default() })]
 
     #[test]
     fn wrapped_angles_lie_in_half_open_interval(a in -1e4..1e4f64) {

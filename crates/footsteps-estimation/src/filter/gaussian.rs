@@ -20,6 +20,24 @@ pub(crate) fn symmetrise<const N: usize>(m: &SMatrix<f64, N, N>) -> SMatrix<f64,
     (m + m.transpose()) * 0.5
 }
 
+/// `m` itself when it has a Cholesky factor, else `m` plus the smallest of
+/// 10⁻¹², 10⁻¹¹, … 10⁻⁶ times its largest diagonal entry on the diagonal that gives it one
+/// (the identity if none does). A covariance whose process noise reaches two states through
+/// one noise term can round to singular; a positive definite one is returned untouched.
+pub(crate) fn repair_definite<const N: usize>(m: SMatrix<f64, N, N>) -> SMatrix<f64, N, N> {
+    if m.cholesky().is_some() {
+        return m;
+    }
+    let scale = (0..N)
+        .map(|i| m[(i, i)].abs())
+        .fold(0.0, f64::max)
+        .max(1e-12);
+    (0..7)
+        .map(|k| m + SMatrix::<f64, N, N>::identity() * (scale * 10f64.powi(k - 12)))
+        .find(|candidate| candidate.cholesky().is_some())
+        .unwrap_or_else(SMatrix::<f64, N, N>::identity)
+}
+
 /// The position update z = H x + r, H = [I₂ 0], r ~ N(0, R). `innovation` may be given
 /// by the caller when the model needs a special subtraction (it is z − H x here).
 pub(crate) fn update_position<const N: usize>(
@@ -55,4 +73,22 @@ pub(crate) fn update_position<const N: usize>(
         covariance: symmetrise(&new_cov),
         log_likelihood,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use nalgebra::Matrix3;
+
+    #[test]
+    fn a_definite_covariance_is_returned_untouched_and_a_singular_one_repaired() {
+        let good = Matrix3::new(2.0, 0.3, 0.0, 0.3, 1.0, 0.1, 0.0, 0.1, 0.5);
+        assert_eq!(repair_definite(good), good);
+        // Rank one in the last two states, as the unicycle's (θ, ω) block can round to.
+        let singular = Matrix3::new(1.0, 0.0, 0.0, 0.0, 4.0, 6.0, 0.0, 6.0, 9.0);
+        assert!(singular.cholesky().is_none());
+        let repaired = repair_definite(singular);
+        assert!(repaired.cholesky().is_some());
+        assert!((repaired - singular).abs().max() <= 9.0 * 1e-6);
+    }
 }

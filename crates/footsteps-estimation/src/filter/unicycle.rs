@@ -1,7 +1,7 @@
 //! The unicycle extended Kalman filter (eq. 4): state [x, y, θ, v, ω], propagated along
 //! the exact arc of constant turn rate and velocity (CTRV).
 
-use super::gaussian::{symmetrise, update_position};
+use super::gaussian::{repair_definite, symmetrise, update_position};
 use super::{FilterError, check_dt, check_measurement};
 use footsteps_core::wrap_angle;
 use nalgebra::{Matrix2, SMatrix, SVector, Vector2};
@@ -136,7 +136,9 @@ impl UnicycleEkf {
         let (next, f) = Self::motion(&self.state, dt);
         let q = Self::process_noise(&self.state, dt, &self.params);
         self.state = next;
-        self.covariance = symmetrise(&(f * self.covariance * f.transpose() + q));
+        // The process noise reaches θ and ω through one turn-acceleration term, so after
+        // absurd input their block can round to singular.
+        self.covariance = repair_definite(symmetrise(&(f * self.covariance * f.transpose() + q)));
         self.canonicalise();
         Ok(())
     }
@@ -148,7 +150,7 @@ impl UnicycleEkf {
         let u = update_position(&self.state, &self.covariance, &z, &r)?;
         self.state = u.state;
         self.state[2] = wrap_angle(self.state[2]);
-        self.covariance = u.covariance;
+        self.covariance = repair_definite(u.covariance);
         self.canonicalise();
         Ok(u.log_likelihood)
     }

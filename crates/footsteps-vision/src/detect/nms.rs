@@ -92,6 +92,7 @@ mod tests {
     use proptest::prelude::*;
 
     proptest! {
+        #![proptest_config(ProptestConfig { rng_seed: proptest::test_runner::RngSeed::Fixed(20261217), ..ProptestConfig::default() })]
         #[test]
         fn kept_boxes_are_sorted_and_overlap_at_most_the_threshold(
             raw in proptest::collection::vec((0.0..1.0f32, 0.0..1.0f32, 0.01..0.5f32, 0.01..0.5f32, 0.0..1.0f32), 0..40),

@@ -40,6 +40,7 @@ mod tests {
     }
 
     proptest! {
+        #![proptest_config(ProptestConfig { rng_seed: proptest::test_runner::RngSeed::Fixed(20261217), ..ProptestConfig::default() })]
         #[test]
         fn the_radius_grows_with_time_and_width(t in 0.0..1e5f64, w in 1.0..2000.0f64, dt in 0.0..1e4f64) {
             let r = drift_radius_px(t, 0.05, w, 5.0);

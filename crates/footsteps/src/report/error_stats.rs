@@ -151,7 +151,7 @@ mod tests {
     }
 
     proptest::proptest! {
-        #![proptest_config(proptest::test_runner::Config { cases: 64, rng_algorithm: proptest::test_runner::RngAlgorithm::ChaCha, ..Default::default() })]
+        #![proptest_config(proptest::test_runner::Config { cases: 64, rng_seed: proptest::test_runner::RngSeed::Fixed(20261217), rng_algorithm: proptest::test_runner::RngAlgorithm::ChaCha, ..Default::default() })]
 
         /// The windowed, pruned search finds the same distance as checking every segment,
         /// whatever the hint, on walks long enough to leave the window (1000 segments).

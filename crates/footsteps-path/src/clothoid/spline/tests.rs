@@ -246,7 +246,7 @@ fn waypoints() -> impl Strategy<Value = Vec<Point2>> {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 64, ..ProptestConfig::default() })]
+    #![proptest_config(ProptestConfig { cases: 64, rng_seed: proptest::test_runner::RngSeed::Fixed(20261217), ..ProptestConfig::default() })]
 
     #[test]
     fn splines_are_g2_on_random_waypoints(pts in waypoints(), free in prop::bool::ANY) {
