@@ -267,6 +267,15 @@ impl LeaderTracker {
         })
     }
 
+    /// The map's distance field when the robot is localised against a map (free space
+    /// positive, m; clamped at the localiser's `max_distance_m`).
+    pub fn map_field(&self) -> Option<&crate::localization::SignedDistanceField> {
+        match &self.pose_source {
+            PoseSource::Map(localizer) => Some(localizer.field()),
+            PoseSource::Odometry { .. } => None,
+        }
+    }
+
     /// The parameters in use.
     pub fn params(&self) -> &LeaderTrackerParams {
         &self.params

@@ -18,11 +18,15 @@
 //! message that a stage refuses is reported as an error and leaves the follower as it
 //! was, so the caller can log it and carry on.
 
+mod bridge;
 mod camera_point;
 mod config;
 mod params;
 mod state;
 
+pub use bridge::{
+    BridgeShape, HiddenStretch, MAX_END_TURN_RAD, MAX_LENGTH_OVER_CHORD, hidden_walk,
+};
 pub use camera_point::{box_to_lidar, lidar_to_pixel};
 pub use config::{ConfigError, RobotConfig};
 pub use params::{FollowerParams, Recognition, SensorMounting};
@@ -102,13 +106,31 @@ pub struct Follower {
     path_clock: Option<Timestamp>,
     /// The last position the path recorded.
     path_last: Option<Point2>,
+    /// The leader's heading (rad) at the last position the path recorded, if walking.
+    path_last_heading: Option<f64>,
+
     /// The last filtered leader estimate in ⟨W⟩ while a sensor saw the leader: where
     /// (carried on by its velocity) the geometric recogniser looks for them after a loss.
     last_leader_in_world: Option<LeaderEstimate>,
     /// The filter's predictions while the fusion coasts, not yet given to the path.
     coasted: Vec<LeaderEstimate>,
-    /// The leader was lost: the next tracked position is bridged to the path's end.
+    /// The leader was lost, or coasted somewhere else than predicted: the positions
+    /// tracked next are bridged to the path's end.
     bridge_pending: bool,
+    /// Positions tracked since the leader came back, held until they show the heading the
+    /// bridge must arrive with.
+    reacquired: Vec<LeaderEstimate>,
+    /// The shapes of the bridges laid so far (clothoid, straight).
+    bridges: BridgeCounts,
+}
+
+/// How many bridges of each shape the follower laid across hidden stretches.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct BridgeCounts {
+    /// Clothoids tangent to the leader's heading at both ends.
+    pub clothoid: usize,
+    /// Straight chords.
+    pub straight: usize,
 }
 
 impl std::fmt::Debug for Follower {
@@ -167,15 +189,23 @@ impl Follower {
             people_frames: 0,
             path_clock: None,
             path_last: None,
+            path_last_heading: None,
             last_leader_in_world: None,
             coasted: Vec::new(),
             bridge_pending: false,
+            reacquired: Vec::new(),
+            bridges: BridgeCounts::default(),
         })
     }
 
     /// The parameters in use.
     pub fn params(&self) -> &FollowerParams {
         &self.params
+    }
+
+    /// The bridges laid so far across stretches where the leader was hidden.
+    pub fn bridges(&self) -> BridgeCounts {
+        self.bridges
     }
 
     /// The reconstructed path so far (the leader's footsteps as a G2 clothoid spline).
@@ -312,6 +342,8 @@ impl Follower {
         }
         let estimate = update.estimate;
         if state == FusionState::Lost {
+            // Lost again before the heading showed: what was seen joins the path as is.
+            self.flush_reacquired()?;
             // Lost while coasting: the predictions are the best guess of where the leader
             // walked out of sight.
             self.commit_coasted_on_loss()?;
@@ -322,13 +354,18 @@ impl Follower {
             && !estimate.fault
         {
             if state == FusionState::Coasting {
+                self.flush_reacquired()?;
                 self.coasted.push(*estimate);
             } else {
                 self.commit_coasted(estimate)?;
-                if std::mem::take(&mut self.bridge_pending) {
-                    self.bridge_to(estimate)?;
+                if self.bridge_pending {
+                    self.reacquired.push(*estimate);
+                    if self.reacquired_shows_heading() {
+                        self.flush_reacquired()?;
+                    }
+                } else {
+                    self.offer_to_path(scan.stamp, estimate)?;
                 }
-                self.offer_to_path(scan.stamp, estimate)?;
                 self.last_leader_in_world = Some(*estimate);
             }
         }
@@ -349,6 +386,9 @@ impl Follower {
             for h in &held {
                 self.offer_to_path(h.stamp, h)?;
             }
+        } else {
+            // The leader went elsewhere than predicted: the hole is bridged like a loss.
+            self.bridge_pending = true;
         }
         Ok(())
     }
@@ -366,28 +406,79 @@ impl Follower {
         Ok(())
     }
 
-    /// A leader re-acquired after a loss: a straight run of positions from the path's
-    /// last one to theirs, so that the LOESS, which lags its newest samples, reaches them
-    /// even if they now stand still and give the path nothing more.
-    fn bridge_to(&mut self, estimate: &LeaderEstimate) -> Result<(), FollowerError> {
+    /// The positions held since the leader came back span enough walking, or enough time,
+    /// for their heading to count.
+    fn reacquired_shows_heading(&self) -> bool {
+        let (Some(first), Some(last)) = (self.reacquired.first(), self.reacquired.last()) else {
+            return false;
+        };
+        first.position.distance(last.position) >= self.params.path_bridge_heading_run_m
+            || last.stamp.secs_since(first.stamp) >= self.params.path_bridge_heading_wait_s
+    }
+
+    /// Lays the bridge to the first position held since the leader came back, arriving
+    /// with the heading the held positions show, then gives the path the held positions.
+    fn flush_reacquired(&mut self) -> Result<(), FollowerError> {
+        let held = std::mem::take(&mut self.reacquired);
+        let (Some(first), Some(last)) = (held.first(), held.last()) else {
+            return Ok(());
+        };
+        let run = last.position - first.position;
+        let heading =
+            (run.norm() >= 0.5 * self.params.path_bridge_heading_run_m).then(|| run.angle());
+        self.bridge_to(first, heading)?;
+        self.bridge_pending = false;
+        for h in &held {
+            self.offer_to_path(h.stamp, h)?;
+        }
+        Ok(())
+    }
+
+    /// A leader seen again after a hidden stretch: a run of positions from the path's last
+    /// one to theirs along the guessed walk ([`hidden_walk`]: the clothoid tangent to the
+    /// leader's heading on both sides, else the chord), so that the LOESS, which lags its
+    /// newest samples, reaches them even if they now stand still and give the path
+    /// nothing more. `heading` is the one they walk with now, if known.
+    fn bridge_to(
+        &mut self,
+        estimate: &LeaderEstimate,
+        heading: Option<f64>,
+    ) -> Result<(), FollowerError> {
         let Some(from) = self.path_last else {
             return Ok(());
         };
-        let step = self.params.path_bridge_step_m;
-        let gap = from.distance(estimate.position);
-        if !(step > 0.0 && gap > 2.0 * step) {
+        let stretch = HiddenStretch {
+            from,
+            from_heading: self.path_last_heading,
+            to: estimate.position,
+            to_heading: heading,
+        };
+        let field = self.tracker.map_field();
+        let clearance = |p: Point2| field.map_or(f64::INFINITY, |f| f.distance(p));
+        let (points, shape) = hidden_walk(
+            &stretch,
+            self.params.path_bridge_step_m,
+            clearance,
+            self.params.control.corridor.half_width_m,
+        );
+        if points.is_empty() {
             return Ok(());
         }
-        let count = (gap / step).floor() as usize;
-        for k in 1..count {
-            let f = k as f64 / count as f64;
-            let point = LeaderEstimate {
-                position: from + (estimate.position - from) * f,
+        match shape {
+            BridgeShape::Clothoid => self.bridges.clothoid += 1,
+            BridgeShape::Straight => self.bridges.straight += 1,
+        }
+        let mut previous = from;
+        for point in points {
+            let step = point - previous;
+            let point_estimate = LeaderEstimate {
+                position: point,
                 // A walking speed, so that the standing filter lets the bridge through.
-                velocity: (estimate.position - from) * (1.0 / gap),
+                velocity: step * (1.0 / step.norm().max(1e-9)),
                 ..*estimate
             };
-            self.offer_to_path(estimate.stamp, &point)?;
+            self.offer_to_path(estimate.stamp, &point_estimate)?;
+            previous = point;
         }
         Ok(())
     }
@@ -423,6 +514,8 @@ impl Follower {
         if update.recorded {
             self.path_clock = Some(path_stamp);
             self.path_last = Some(position);
+            self.path_last_heading = (estimate.speed() >= self.params.path_standing_speed_m_s)
+                .then(|| estimate.velocity.angle());
         }
         Ok(())
     }

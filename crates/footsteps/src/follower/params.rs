@@ -115,10 +115,18 @@ pub struct FollowerParams {
     /// prediction kept when the leader is lost, default 0.3: about a second of walking
     /// unseen; later predictions drift sideways by tens of centimetres.
     pub path_coast_max_sigma_m: f64,
-    /// Spacing (m) of the straight bridge laid from the path's end to a leader
-    /// re-acquired after a loss, default 0.1: enough samples for the LOESS to reach the
-    /// leader even if they now stand still.
+    /// Spacing (m) of the bridge laid from the path's end to a leader seen again after a
+    /// hidden stretch, default 0.1: enough samples for the LOESS to reach the leader even
+    /// if they now stand still.
     pub path_bridge_step_m: f64,
+    /// The bridge waits until the leader, seen again, has walked this far (m), so that it
+    /// can arrive with their heading. Default 0.4 m: half a second of walking, over which
+    /// the filtered positions give the heading within a few degrees.
+    pub path_bridge_heading_run_m: f64,
+    /// ... or until this long (s) has passed since they were seen again; default 1.0 s.
+    /// A leader who walked less than half of `path_bridge_heading_run_m` by then gets the
+    /// straight bridge.
+    pub path_bridge_heading_wait_s: f64,
 }
 
 impl Default for FollowerParams {
@@ -153,6 +161,8 @@ impl Default for FollowerParams {
             path_coast_agreement_m: 0.3,
             path_coast_max_sigma_m: 0.3,
             path_bridge_step_m: 0.1,
+            path_bridge_heading_run_m: 0.4,
+            path_bridge_heading_wait_s: 1.0,
         }
     }
 }

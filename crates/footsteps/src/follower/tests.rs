@@ -117,7 +117,75 @@ fn coasted_predictions_join_the_path_only_when_the_leader_reappears_where_they_l
         } else {
             assert_eq!(recorded, 0, "predictions that led astray were recorded");
         }
+        // Predictions that led astray leave a hole, bridged like a loss.
+        assert_eq!(follower.bridge_pending, !kept);
     }
+}
+
+/// An estimate at `p` walking with velocity `v` at `t`.
+fn estimate_at(t: f64, p: Point2, v: Point2) -> LeaderEstimate {
+    let mut e = estimate(t, p.x, v.x);
+    e.position = p;
+    e.velocity = v;
+    e
+}
+
+/// Walking east along y = 0, the leader turns north at (6.5, 0) out of sight and is
+/// seen again at (6.5, 1.5) walking north. The bridge waits for half a metre of the new
+/// walk to know the heading, then runs round the corner (the quarter circle tangent to
+/// both legs, 0.62 m from it) instead of cutting it (the chord passes 1.06 m away).
+#[test]
+fn a_corner_turned_out_of_sight_is_bridged_round_it() {
+    let corner = Point2::new(6.5, 0.0);
+    let run = |known_heading: bool| {
+        let mut follower =
+            Follower::new(FollowerParams::default(), Pose2::IDENTITY, None, None).unwrap();
+        let t0 = walk(&mut follower, 5.0);
+        follower.bridge_pending = true;
+        let north = Point2::new(0.0, 1.1);
+        let mut t = t0 + 1.4;
+        let mut y = 1.5;
+        let mut shown_after = None;
+        for k in 0..60 {
+            // A leader who stands where they are seen again shows no heading.
+            let (p, v) = if known_heading {
+                (Point2::new(6.5, y), north)
+            } else {
+                (Point2::new(6.5, 1.5), Point2::ORIGIN)
+            };
+            let e = estimate_at(t, p, v);
+            if follower.bridge_pending {
+                follower.reacquired.push(e);
+                if follower.reacquired_shows_heading() {
+                    shown_after.get_or_insert(k);
+                    follower.flush_reacquired().unwrap();
+                }
+            } else {
+                follower.offer_to_path(e.stamp, &e).unwrap();
+            }
+            t += 0.05;
+            y += 1.1 * 0.05;
+        }
+        let nearest = follower
+            .waypoints()
+            .iter()
+            .map(|w| w.distance(corner))
+            .fold(f64::INFINITY, f64::min);
+        (nearest, shown_after, follower.bridges())
+    };
+    let (nearest, shown_after, bridges) = run(true);
+    // 0.4 m of walking at 5.5 cm a sample: eight steps after the first.
+    assert_eq!(shown_after, Some(8));
+    assert_eq!((bridges.clothoid, bridges.straight), (1, 0));
+    assert!(nearest < 0.7, "the path passes {nearest} m from the corner");
+    let (nearest, shown_after, bridges) = run(false);
+    // The standing leader's heading is waited for a second, then the chord is laid.
+    assert_eq!(shown_after, Some(20));
+    assert_eq!((bridges.clothoid, bridges.straight), (0, 1));
+    assert!(
+        nearest > 1.0,
+        "the chord passes {nearest} m from the corner"
+    );
 }
 
 /// A leader re-acquired 4 m on, standing still, gives the path one position and then
@@ -131,7 +199,7 @@ fn a_leader_reacquired_far_on_is_bridged_to_the_path() {
         let t0 = walk(&mut follower, 5.0);
         let standing = estimate(t0 + 5.0, 9.0, 0.0);
         if bridge {
-            follower.bridge_to(&standing).unwrap();
+            follower.bridge_to(&standing, None).unwrap();
         }
         for k in 0..40 {
             let mut e = standing;
