@@ -24,8 +24,10 @@
 //!
 //! "Could drive" means every point of the guess is at least the clearance the caller
 //! asks (the safety corridor's half-width) from the map's walls; with no map every guess
-//! is. When no guess is, the one with the most room is kept (the safety corridor still
-//! stops the robot for whatever its scans show on the way).
+//! is. When no guess is, the preferred one cannot be the leader's walk and the other is
+//! kept (the safety corridor still stops the robot for whatever its scans show on the
+//! way: a leader who wove round a pillar on the chord's line and turned behind it leaves
+//! an S that the robot follows up to the pillar, on the footsteps, and no further).
 
 use footsteps_core::Point2;
 use footsteps_path::fit_g1;
@@ -95,12 +97,9 @@ pub fn hidden_walk(
     let chosen = min_clearances
         .iter()
         .position(|c| *c >= min_clearance_m)
-        .unwrap_or_else(|| {
-            // None is drivable: the one that leaves the robot the most room.
-            (0..min_clearances.len())
-                .max_by(|a, b| min_clearances[*a].total_cmp(&min_clearances[*b]))
-                .unwrap_or(0)
-        });
+        // None is drivable: the preferred guess cannot be the leader's walk (the leader
+        // walked where the robot fits), so the alternative is kept.
+        .unwrap_or(min_clearances.len() - 1);
     guesses.swap_remove(chosen)
 }
 
@@ -245,21 +244,22 @@ mod tests {
     }
 
     #[test]
-    fn with_every_guess_too_close_the_one_with_most_room_is_kept() {
+    fn with_every_guess_too_close_the_alternative_is_kept() {
         let from = Point2::new(0.0, 0.0);
         let to = Point2::new(4.0, 0.0);
-        // A wall along y = −0.25: the chord is 0.25 m from it, a turn bulging to +y more.
-        let wall_south = |p: Point2| p.y + 0.25;
+        // Walls 0.25 m from the chord: nothing here leaves the 1 m asked for.
+        let narrow = |p: Point2| 0.25 - p.y.abs();
+        // One turn: the clothoid is preferred, so the chord is kept.
         let one_turn = stretch(from, Some(0.3), to, Some(-0.3));
         assert_eq!(
-            hidden_walk(&one_turn, 0.1, wall_south, 1.0).1,
-            BridgeShape::Clothoid
-        );
-        // Bulging to −y instead: the chord has more room.
-        let one_turn_south = stretch(from, Some(-0.3), to, Some(0.3));
-        assert_eq!(
-            hidden_walk(&one_turn_south, 0.1, wall_south, 1.0).1,
+            hidden_walk(&one_turn, 0.1, narrow, 1.0).1,
             BridgeShape::Straight
+        );
+        // An S: the chord is preferred, so the clothoid is kept.
+        let s_bend = stretch(from, Some(0.3), to, Some(0.5));
+        assert_eq!(
+            hidden_walk(&s_bend, 0.1, narrow, 1.0).1,
+            BridgeShape::Clothoid
         );
     }
 
