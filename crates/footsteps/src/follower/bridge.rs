@@ -115,7 +115,7 @@ fn clothoid_walk(stretch: &HiddenStretch, step: f64) -> Option<(Vec<Point2>, boo
         return None;
     }
     let segment = fit_g1(from, h0, to, h1).ok()?.segment;
-    if !(segment.length <= MAX_LENGTH_OVER_CHORD * from.distance(to)) {
+    if segment.length.is_nan() || segment.length > MAX_LENGTH_OVER_CHORD * from.distance(to) {
         return None;
     }
     let count = (segment.length / step).floor() as usize;
