@@ -374,7 +374,7 @@ impl Follower {
     }
 
     /// A measurement is back after a coasting spell: the held predictions join the path
-    /// if they led to it, else they are dropped.
+    /// if they led to it, else they are dropped and the hole is bridged.
     fn commit_coasted(&mut self, measured: &LeaderEstimate) -> Result<(), FollowerError> {
         let held = std::mem::take(&mut self.coasted);
         let Some(last) = held.last() else {

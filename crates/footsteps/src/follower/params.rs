@@ -105,7 +105,8 @@ pub struct FollowerParams {
     /// While the fusion coasts (no sensor sees the leader) the filter's predictions are
     /// held back from the path; when a measurement comes back within this distance (m)
     /// of where they pointed, they were right and join the path, else they are dropped
-    /// and the path runs from the last seen position to the new one. Default 0.3 m: a
+    /// and the hole is bridged from the last seen position to the new one (see
+    /// `path_bridge_heading_run_m`). Default 0.3 m: a
     /// leader hidden behind a table while turning leaves the straight prediction by more.
     /// A leader lost while coasting keeps those no more uncertain than
     /// `path_coast_max_sigma_m`: they are the best guess of where the leader walked (a
