@@ -135,7 +135,8 @@ fn the_teach_loop_is_followed_to_its_end() {
 fn a_colleague_stepping_out_from_behind_a_table_is_not_taken_for_the_leader() {
     // Seeds 7 and 19 once switched to the colleague: half hidden by table 2's corner, the
     // centroid of their returns slid like the hidden leader. lab does not meet the error
-    // bars yet (docs/EVALUATION.md), so only the identity, the walk and safety are asserted.
+    // bars in every run yet (docs/EVALUATION.md; seed 19 comes to 0.102 m), so only the
+    // identity, the walk and safety are asserted here.
     for seed in [7, 19] {
         let report = run("lab.toml", seed, false);
         let context = format!("lab seed {seed}: {report:#?}");
@@ -143,5 +144,19 @@ fn a_colleague_stepping_out_from_behind_a_table_is_not_taken_for_the_leader() {
         assert_eq!(report.collisions, 0, "{context}");
         assert!(report.path_length_m > 15.0, "the walk is 16 m: {context}");
         assert!(report.error_max_m < 0.35, "{context}");
+    }
+}
+
+#[test]
+fn a_leader_turning_out_of_sight_in_the_lab_is_followed_within_the_bars() {
+    // The pillar and table 2 hide the lab's leader while they turn. The bridge across each
+    // hidden stretch is the guessed walk (the clothoid tangent to the leader's headings,
+    // or the chord, whichever the robot fits through by the map); with straight bridges
+    // these runs had p95 0.19, 0.13 and 0.22 m. Seed 7's leader wove round the pillar's
+    // corner: the chord grazes it, the S-bend is kept.
+    for seed in [2, 5, 7] {
+        let report = run("lab.toml", seed, false);
+        check(&report, 0.10, 0.20);
+        assert!(report.path_length_m > 15.0, "the walk is 16 m: {report:#?}");
     }
 }
