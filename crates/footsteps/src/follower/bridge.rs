@@ -145,6 +145,16 @@ mod tests {
         }
     }
 
+    /// Lost at (0, 0.5) walking north, found at (−1.5, 2) walking west.
+    fn north_then_west() -> HiddenStretch {
+        stretch(
+            Point2::new(0.0, 0.5),
+            Some(FRAC_PI_2),
+            Point2::new(-1.5, 2.0),
+            Some(PI),
+        )
+    }
+
     /// The distance field of a round pillar.
     fn round_pillar(centre: Point2, radius: f64) -> impl Fn(Point2) -> f64 {
         move |p: Point2| p.distance(centre) - radius
@@ -179,14 +189,9 @@ mod tests {
         // Walking north, then west along y = 2 after a corner at (0, 2): lost at (0, 0.5),
         // found at (−1.5, 2). The chord passes 1.06 m from the corner; the clothoid,
         // tangent to both legs, is here the quarter circle round (−1.5, 0.5), 0.62 m.
-        let from = Point2::new(0.0, 0.5);
-        let to = Point2::new(-1.5, 2.0);
-        let (points, shape) = hidden_walk(
-            &stretch(from, Some(FRAC_PI_2), to, Some(PI)),
-            0.1,
-            OPEN,
-            0.3,
-        );
+        let corner_turn = north_then_west();
+        let (from, to) = (corner_turn.from, corner_turn.to);
+        let (points, shape) = hidden_walk(&corner_turn, 0.1, OPEN, 0.3);
         assert_eq!(shape, BridgeShape::Clothoid);
         let corner = Point2::new(0.0, 2.0);
         let nearest_to_corner = points
@@ -213,16 +218,9 @@ mod tests {
 
     #[test]
     fn a_turn_through_a_wall_falls_back_to_the_chord() {
-        let from = Point2::new(0.0, 0.5);
-        let to = Point2::new(-1.5, 2.0);
         // A wall along x = 0.2 (the corner's outside): the clothoid comes within 0.3 m.
         let wall = |p: Point2| 0.2 - p.x;
-        let (_, shape) = hidden_walk(
-            &stretch(from, Some(FRAC_PI_2), to, Some(PI)),
-            0.1,
-            wall,
-            0.3,
-        );
+        let (_, shape) = hidden_walk(&north_then_west(), 0.1, wall, 0.3);
         assert_eq!(shape, BridgeShape::Straight);
     }
 
