@@ -16,7 +16,7 @@
 //!   then the chord;
 //! - an S (both headings on the same side: two turns, which could lie anywhere along the
 //!   hidden stretch, and the chord is the middle of them all): the chord, then the
-//!   clothoid — a leader who weaved round a pillar on the chord's line;
+//!   clothoid — a leader who wove round a pillar on the chord's line;
 //! - a clothoid that is no plausible walk (an end heading more than [`MAX_END_TURN_RAD`]
 //!   off the chord: the person walked away and came back; or longer than
 //!   [`MAX_LENGTH_OVER_CHORD`] chords), or a heading unknown (a leader who stood still):
@@ -46,6 +46,25 @@ pub enum BridgeShape {
     Clothoid,
     /// The straight chord.
     Straight,
+}
+
+/// How many bridges of each shape were laid.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct BridgeCounts {
+    /// Clothoids tangent to the leader's heading at both ends.
+    pub clothoid: usize,
+    /// Straight chords.
+    pub straight: usize,
+}
+
+impl BridgeCounts {
+    /// Counts one bridge of `shape`.
+    pub fn count(&mut self, shape: BridgeShape) {
+        match shape {
+            BridgeShape::Clothoid => self.clothoid += 1,
+            BridgeShape::Straight => self.straight += 1,
+        }
+    }
 }
 
 /// The two ends of a hidden stretch and what is known of the leader's heading there.

@@ -25,7 +25,7 @@ mod params;
 mod state;
 
 pub use bridge::{
-    BridgeShape, HiddenStretch, MAX_END_TURN_RAD, MAX_LENGTH_OVER_CHORD, hidden_walk,
+    BridgeCounts, BridgeShape, HiddenStretch, MAX_END_TURN_RAD, MAX_LENGTH_OVER_CHORD, hidden_walk,
 };
 pub use camera_point::{box_to_lidar, lidar_to_pixel};
 pub use config::{ConfigError, RobotConfig};
@@ -108,7 +108,6 @@ pub struct Follower {
     path_last: Option<Point2>,
     /// The leader's heading (rad) at the last position the path recorded, if walking.
     path_last_heading: Option<f64>,
-
     /// The last filtered leader estimate in ⟨W⟩ while a sensor saw the leader: where
     /// (carried on by its velocity) the geometric recogniser looks for them after a loss.
     last_leader_in_world: Option<LeaderEstimate>,
@@ -122,15 +121,6 @@ pub struct Follower {
     reacquired: Vec<LeaderEstimate>,
     /// The shapes of the bridges laid so far (clothoid, straight).
     bridges: BridgeCounts,
-}
-
-/// How many bridges of each shape the follower laid across hidden stretches.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
-pub struct BridgeCounts {
-    /// Clothoids tangent to the leader's heading at both ends.
-    pub clothoid: usize,
-    /// Straight chords.
-    pub straight: usize,
 }
 
 impl std::fmt::Debug for Follower {
@@ -464,10 +454,7 @@ impl Follower {
         if points.is_empty() {
             return Ok(());
         }
-        match shape {
-            BridgeShape::Clothoid => self.bridges.clothoid += 1,
-            BridgeShape::Straight => self.bridges.straight += 1,
-        }
+        self.bridges.count(shape);
         let mut previous = from;
         for point in points {
             let step = point - previous;
