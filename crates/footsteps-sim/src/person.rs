@@ -144,6 +144,10 @@ pub(crate) struct Walker {
     hidden_before_start: bool,
     vanish_at_end: bool,
     finished: bool,
+    /// Reaction time (s) to the robot's alarm, if the person heeds it.
+    alarm_reaction_s: Option<f64>,
+    /// When the alarm switched, and to what, from the last switch already heeded.
+    alarm_switches: Vec<(f64, bool)>,
 }
 
 /// What happened to a walker during a step.
@@ -178,6 +182,8 @@ impl Walker {
             hidden_before_start,
             vanish_at_end,
             finished: false,
+            alarm_reaction_s: None,
+            alarm_switches: Vec::new(),
         }
     }
 
@@ -193,12 +199,41 @@ impl Walker {
         self.finished
     }
 
+    /// Makes the person stand still while the robot's alarm sounds, from `reaction_s`
+    /// after it goes on until `reaction_s` after it goes off.
+    pub(crate) fn heed_alarm(&mut self, reaction_s: f64) {
+        self.alarm_reaction_s = Some(reaction_s);
+    }
+
+    /// The robot's alarm went on or off at `t_s`.
+    pub(crate) fn hear_alarm(&mut self, t_s: f64, on: bool) {
+        if self.alarm_switches.last().is_none_or(|&(_, was)| was != on) {
+            self.alarm_switches.push((t_s, on));
+        }
+    }
+
+    /// Whether the person waits for the robot at `t_s`: they heed the alarm and it had
+    /// gone on a reaction time before.
+    fn waits_for_robot(&mut self, t_s: f64) -> bool {
+        let Some(reaction_s) = self.alarm_reaction_s else {
+            return false;
+        };
+        let heeded = self
+            .alarm_switches
+            .partition_point(|&(at, _)| at <= t_s - reaction_s);
+        // Switches older than the newest heeded one no longer matter.
+        if heeded > 1 {
+            self.alarm_switches.drain(..heeded - 1);
+        }
+        heeded > 0 && self.alarm_switches[0].1
+    }
+
     /// The twist the person walks with.
     fn steer(&mut self, t_s: f64, leader: Option<&PersonTruth>) -> (Twist, bool) {
-        let p = &self.params;
-        if t_s < self.stand_until_s {
+        if t_s < self.stand_until_s || self.waits_for_robot(t_s) {
             return (Twist::new(0.0, 0.0), false);
         }
+        let p = &self.params;
         match &self.behaviour {
             Behaviour::Route(route) => {
                 let Some(wp) = route.get(self.next).copied() else {
@@ -323,6 +358,56 @@ mod tests {
             out.push(w.truth());
         }
         (w, out)
+    }
+
+    /// Speeds of a walker on a long straight route whose robot sounds the alarm from
+    /// 3 s to 5 s, every 10 ms.
+    fn speeds_with_alarm(reaction_s: Option<f64>) -> Vec<f64> {
+        let route = vec![Waypoint {
+            position: Point2::new(30.0, 0.0),
+            speed_m_s: 1.0,
+            stop_s: 0.0,
+        }];
+        let mut w = Walker::new(
+            PersonId::LEADER,
+            WalkerParams::default(),
+            Pose2::IDENTITY,
+            Behaviour::Route(route),
+            0.0,
+            false,
+            false,
+        );
+        if let Some(r) = reaction_s {
+            w.heed_alarm(r);
+        }
+        let dt = 0.01;
+        (0..800)
+            .map(|k| {
+                let t = k as f64 * dt;
+                match k {
+                    300 => w.hear_alarm(t, true),
+                    500 => w.hear_alarm(t, false),
+                    _ => {}
+                }
+                w.advance(t, dt, None);
+                w.speed
+            })
+            .collect()
+    }
+
+    #[test]
+    fn a_walker_who_heeds_the_alarm_stands_while_it_sounds_a_reaction_time_late() {
+        let speeds = speeds_with_alarm(Some(0.3));
+        // Still at cruise during the reaction time, then braking at 1 m/s² for a second.
+        assert!((speeds[328] - 1.0).abs() < 1e-9, "{}", speeds[328]);
+        assert!(speeds[340] < 1.0 && speeds[340] > 0.8, "{}", speeds[340]);
+        assert!(speeds[435..529].iter().all(|&v| v == 0.0));
+        // Walks on a reaction time after the alarm stopped.
+        assert!(speeds[540] > 0.0);
+        assert!((speeds[799] - 1.0).abs() < 1e-9);
+        // One who does not heed it walks through.
+        let deaf = speeds_with_alarm(None);
+        assert!(deaf[200..].iter().all(|&v| (v - 1.0).abs() < 1e-9));
     }
 
     #[test]

@@ -228,7 +228,10 @@ impl Simulator {
                 p.vanish_at_end,
             )
         };
-        let leader = walker(PersonId::LEADER, &s.leader);
+        let mut leader = walker(PersonId::LEADER, &s.leader);
+        if let Some(reaction_s) = s.leader.alarm_reaction_s {
+            leader.heed_alarm(reaction_s);
+        }
         let pedestrians: Vec<Walker> = s
             .pedestrians
             .iter()
@@ -313,6 +316,13 @@ impl Simulator {
             pose: sim.robot.pose,
         });
         Ok(sim)
+    }
+
+    /// The robot's audible alarm went on or off now. A leader who heeds it
+    /// ([`PersonSpec::alarm_reaction_s`](crate::PersonSpec::alarm_reaction_s)) stands still
+    /// while it sounds, as the paper's protocol asks: the alarm calls the leader's attention.
+    pub fn set_alarm(&mut self, on: bool) {
+        self.leader.hear_alarm(self.time.as_secs_f64(), on);
     }
 
     /// Advances the world by one physics step with the robot's `command` (clamped and

@@ -72,6 +72,39 @@ fn non_finite_and_out_of_range_numbers_name_the_field_path() {
 }
 
 #[test]
+fn the_leader_heeds_the_alarm_by_default_and_a_bad_reaction_is_named() {
+    let text = std::fs::read_to_string(scenarios_dir().join("hallway.toml")).unwrap();
+    let hallway = Scenario::from_toml_str(&text, &scenarios_dir().join("hallway.toml")).unwrap();
+    assert_eq!(hallway.leader.alarm_reaction_s, Some(0.3));
+    assert!(
+        hallway
+            .pedestrians
+            .iter()
+            .all(|p| p.alarm_reaction_s.is_none())
+    );
+    let deaf = text.replacen(
+        "bootstrap_s = 5.0",
+        "bootstrap_s = 5.0\nheeds_alarm = false",
+        1,
+    );
+    let deaf = Scenario::from_toml_str(&deaf, &scenarios_dir().join("hallway.toml")).unwrap();
+    assert_eq!(deaf.leader.alarm_reaction_s, None);
+    let err = error_after(
+        "bootstrap_s = 5.0",
+        "bootstrap_s = 5.0\nalarm_reaction_s = -0.5",
+    );
+    assert_names(&err, &["bad.toml", "leader.alarm_reaction_s", "-0.5"]);
+    let err = error_after(
+        "bootstrap_s = 5.0",
+        "bootstrap_s = 5.0\nheeds_alarm = false\nalarm_reaction_s = 0.3",
+    );
+    assert_names(
+        &err,
+        &["bad.toml", "leader.alarm_reaction_s", "heeds_alarm = false"],
+    );
+}
+
+#[test]
 fn a_route_leg_through_a_wall_names_the_waypoint_and_the_wall() {
     let err = error_after("{ to = [6.0, 0.3] }", "{ to = [6.0, 30.0] }");
     assert_names(

@@ -69,6 +69,8 @@ struct LeaderFile {
     route: Vec<WaypointFile>,
     #[serde(default)]
     walker: WalkerParams,
+    heeds_alarm: Option<bool>,
+    alarm_reaction_s: Option<f64>,
 }
 
 #[derive(Debug, Deserialize)]
@@ -150,6 +152,9 @@ impl Default for MountsFile {
 
 /// The default leader speed (m/s) when neither the waypoint nor the leader gives one.
 const DEFAULT_LEADER_SPEED: f64 = 1.1;
+/// How long (s) the leader takes to stop for the robot's alarm, by default: a simple
+/// auditory reaction time.
+const DEFAULT_ALARM_REACTION_S: f64 = 0.3;
 /// The default pedestrian speed (m/s).
 const DEFAULT_PEDESTRIAN_SPEED: f64 = 1.2;
 
@@ -257,6 +262,19 @@ pub(super) fn parse(text: &str, path: &Path) -> Result<Scenario, SimError> {
             Pose2::new(p.x, p.y, robot_start.theta)
         }
     };
+    // The paper's leader answers the robot's sound signal, so heeding it is the default.
+    let alarm_reaction_s = match (f.leader.heeds_alarm, f.leader.alarm_reaction_s) {
+        (Some(false), Some(r)) => {
+            return Err(SimError::invalid(
+                path,
+                "leader.alarm_reaction_s",
+                r,
+                "a leader with heeds_alarm = false has no reaction to the alarm",
+            ));
+        }
+        (Some(false), None) => None,
+        (_, r) => Some(r.unwrap_or(DEFAULT_ALARM_REACTION_S)),
+    };
     let has_crops = !appearance.is_empty();
     let leader = PersonSpec {
         name: "leader".into(),
@@ -271,6 +289,7 @@ pub(super) fn parse(text: &str, path: &Path) -> Result<Scenario, SimError> {
         vanish_at_end: false,
         behaviour: Behaviour::Route(leader_route),
         params: f.leader.walker.clone(),
+        alarm_reaction_s,
     };
     let mut pedestrians = Vec::new();
     for (i, p) in f.pedestrian.iter().enumerate() {
@@ -307,6 +326,7 @@ pub(super) fn parse(text: &str, path: &Path) -> Result<Scenario, SimError> {
             vanish_at_end: p.vanish_at_end,
             behaviour,
             params: p.walker.clone(),
+            alarm_reaction_s: None,
         });
     }
     let mut obstacles = Vec::new();
@@ -499,6 +519,9 @@ fn validate_person(
     map: &SimMap,
 ) -> Result<(), SimError> {
     check_non_negative(file, &format!("{field}.start_time_s"), p.start_time_s)?;
+    if let Some(reaction_s) = p.alarm_reaction_s {
+        check_non_negative(file, &format!("{field}.alarm_reaction_s"), reaction_s)?;
+    }
     if !p.start.is_finite() {
         return Err(SimError::invalid(
             file,

@@ -93,6 +93,10 @@ pub struct PersonSpec {
     pub behaviour: Behaviour,
     /// Body and walking dynamics.
     pub params: WalkerParams,
+    /// Reaction time (s) of a person who stands still while the robot's alarm sounds
+    /// (the paper's leader waits when it calls); `None`: the alarm is ignored. Only the
+    /// leader hears it.
+    pub alarm_reaction_s: Option<f64>,
 }
 
 /// The shape of an obstacle.
@@ -214,6 +218,7 @@ impl Scenario {
                 vanish_at_end: false,
                 behaviour: Behaviour::Route(waypoints),
                 params: WalkerParams::default(),
+                alarm_reaction_s: None,
             },
             pedestrians: Vec::new(),
             obstacles: Vec::new(),

@@ -26,6 +26,7 @@ pub fn standing(name: &str, pose: Pose2) -> PersonSpec {
         vanish_at_end: false,
         behaviour: Behaviour::Route(Vec::new()),
         params: WalkerParams::default(),
+        alarm_reaction_s: None,
     }
 }
 
