@@ -22,6 +22,10 @@ pub enum MotionState {
     Arrived,
     /// Stopped because the estimator reported a fault; waits for its re-initialisation.
     Fault,
+    /// Turning on the spot: to face where a lost leader was last seen (the camera, which
+    /// re-acquisition needs, sees a cone ahead only), or back onto the path's heading
+    /// before driving on.
+    Turning,
 }
 
 /// Why something happened.
@@ -80,6 +84,15 @@ pub enum Reason {
     },
     /// The estimator has lost the leader.
     LeaderLost,
+    /// The robot turns to face where the lost leader was last seen.
+    LookingForLeader,
+    /// The robot turns back onto the path's heading before driving on.
+    AligningWithPath,
+    /// The leader has been out of sight for a while (the estimator still coasts).
+    LeaderHidden {
+        /// How long the leader has been out of sight (s).
+        hidden_s: f64,
+    },
     /// The leader is tracked and near enough again.
     LeaderBack {
         /// Arc-length distance from the robot to the path's end (m).

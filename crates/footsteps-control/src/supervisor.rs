@@ -17,7 +17,9 @@
 //!    ([`MotionState::Holding`] / [`MotionState::Arrived`]).
 //!
 //! The alarm is independent of the motion: in follow mode it is on while the leader is
-//! lost or farther along the path than `alarm_distance_m` (off again below
+//! lost, out of sight for `alarm_hidden_s` or longer (the paper's leader is to wait when
+//! it sounds, so that the robot need not guess much of a walk it did not see), or
+//! farther along the path than `alarm_distance_m` (off again below
 //! `alarm_distance_m − alarm_hysteresis_m`), and it is decided every step, so it sounds
 //! within one control period of the leader crossing the threshold.
 //!
@@ -33,7 +35,7 @@ use crate::follower::{FollowerParams, PathFollower};
 use crate::frenet::{FrenetPath, FrenetState};
 use crate::limits::MotionLimits;
 use crate::speed::{SpeedParams, SpeedPlan, SpeedPlanner};
-use footsteps_core::{Point2, Pose2, Timestamp, Twist};
+use footsteps_core::{Point2, Pose2, Timestamp, Twist, wrap_angle};
 
 /// What the end of the path is.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
@@ -57,6 +59,10 @@ pub enum LeaderStatus {
     Hidden,
     /// The leader is lost (out of sight for longer than the estimator tolerates).
     Lost,
+    /// The leader is in sight again after a hidden stretch, but the path does not reach
+    /// them yet (it waits for the heading they walk on with): the robot drives as for a
+    /// hidden leader, and an alarm that asked them to wait may go off so that they do.
+    Reacquired,
 }
 
 /// The estimator's health.
@@ -105,8 +111,21 @@ pub struct SupervisorParams {
     pub hidden_follow_distance_m: f64,
     /// Alarm when the leader is farther along the path than this (m), default 4.0.
     pub alarm_distance_m: f64,
+    /// Alarm when the leader has been out of sight this long (s), default 0.5: asked
+    /// early, a leader who waits stands about a metre past where they were last seen.
+    pub alarm_hidden_s: f64,
     /// The alarm goes off only below `alarm_distance_m − alarm_hysteresis_m`, default 0.5.
     pub alarm_hysteresis_m: f64,
+    /// Largest heading offset (rad) from the path's heading that the robot turns to, on
+    /// the spot, to face where a lost leader was last seen, default 1.0 (57°: with the
+    /// camera's ±35° the robot then sees ±92° off its path); 0 disables the turn.
+    pub search_turn_max_rad: f64,
+    /// Turn rate (rad/s) of a turn on the spot, default 0.6.
+    pub spot_turn_rate_rad_s: f64,
+    /// A turn on the spot needs every LIDAR point of the latest scan farther than this
+    /// (m) from the axle centre, default 0.4 (the round footprint's 0.3 m and a margin):
+    /// the footprint sweeps that disc.
+    pub spot_turn_clearance_m: f64,
     /// Largest lateral error (m) at which the robot still drives, default 0.75.
     pub max_lateral_m: f64,
     /// Largest heading error (rad) at which the robot still drives, default 1.3 (75°).
@@ -134,7 +153,11 @@ impl Default for SupervisorParams {
             leader_exclusion_m: 0.8,
             hidden_follow_distance_m: 0.6,
             alarm_distance_m: 4.0,
+            alarm_hidden_s: 0.5,
             alarm_hysteresis_m: 0.5,
+            search_turn_max_rad: 1.0,
+            spot_turn_rate_rad_s: 0.6,
+            spot_turn_clearance_m: 0.4,
             max_lateral_m: 0.75,
             max_heading_error_rad: 1.3,
             hold_tolerance_m: 0.05,
@@ -143,6 +166,9 @@ impl Default for SupervisorParams {
         }
     }
 }
+
+/// A turn on the spot is done within this heading error (rad).
+const SPOT_TURN_DONE_RAD: f64 = 0.02;
 
 impl SupervisorParams {
     /// Checks every field, including those of the nested parameter structs.
@@ -165,6 +191,15 @@ impl SupervisorParams {
                 self.alarm_hysteresis_m,
             ),
             ("SupervisorParams.hold_tolerance_m", self.hold_tolerance_m),
+            ("SupervisorParams.alarm_hidden_s", self.alarm_hidden_s),
+            (
+                "SupervisorParams.search_turn_max_rad",
+                self.search_turn_max_rad,
+            ),
+            (
+                "SupervisorParams.spot_turn_clearance_m",
+                self.spot_turn_clearance_m,
+            ),
             (
                 "SupervisorParams.hidden_follow_distance_m",
                 self.hidden_follow_distance_m,
@@ -186,6 +221,10 @@ impl SupervisorParams {
                 self.max_heading_error_rad,
             ),
             ("SupervisorParams.nominal_period_s", self.nominal_period_s),
+            (
+                "SupervisorParams.spot_turn_rate_rad_s",
+                self.spot_turn_rate_rad_s,
+            ),
         ] {
             if !(value.is_finite() && value > 0.0) {
                 return Err(ControlError::InvalidParameter {
@@ -229,6 +268,9 @@ pub struct ControlInput<'a, P: FrenetPath + ?Sized> {
     /// LIDAR points in the robot frame of a scan that arrived since the previous step,
     /// `None` when no new scan arrived (an empty slice is a scan that saw nothing).
     pub scan_in_robot: Option<&'a [Point2]>,
+    /// Where the leader was last seen, in the world frame: a robot at rest turns on the
+    /// spot to face it while the leader is [`LeaderStatus::Lost`].
+    pub look_at: Option<Point2>,
 }
 
 impl<'a, P: FrenetPath + ?Sized> ControlInput<'a, P> {
@@ -241,6 +283,7 @@ impl<'a, P: FrenetPath + ?Sized> ControlInput<'a, P> {
             leader: LeaderStatus::Tracked,
             estimator: EstimatorStatus::Ok,
             scan_in_robot: None,
+            look_at: None,
         }
     }
 
@@ -298,6 +341,13 @@ pub struct Supervisor {
     obstacle: Option<Obstacle>,
     blocked_by_scan: bool,
     s_hint: Option<f64>,
+    /// Since when the leader is out of sight (hidden or lost), while they are.
+    hidden_since: Option<Timestamp>,
+    /// Whether the latest scan leaves room to turn on the spot.
+    spot_turn_clear: bool,
+    /// The robot turned off the path's heading to look for the leader and has not turned
+    /// back yet.
+    turned_off_path: bool,
     report: StepReport,
 }
 
@@ -320,6 +370,9 @@ impl Supervisor {
             obstacle: None,
             blocked_by_scan: false,
             s_hint: Some(0.0),
+            hidden_since: None,
+            spot_turn_clear: false,
+            turned_off_path: false,
             report: StepReport {
                 stamp: Timestamp::ZERO,
                 state: MotionState::Idle,
@@ -441,6 +494,64 @@ impl Supervisor {
         }
     }
 
+    /// The turn on the spot this step, if any: while the leader is lost and the robot
+    /// rests, towards where they were last seen (at most `search_turn_max_rad` off the
+    /// path's heading); after such a turn, back onto the path's heading before the robot
+    /// drives on. Only with room around the footprint, by the latest scan.
+    fn spot_turn(
+        &mut self,
+        input: &ControlInput<'_, impl FrenetPath + ?Sized>,
+        frenet: &FrenetState,
+        planned: Twist,
+        dt: f64,
+    ) -> Option<(Twist, Reason)> {
+        let p = &self.params;
+        let resting = self.last_command.v <= 1e-6;
+        if !resting || !self.spot_turn_clear {
+            return None;
+        }
+        let heading = input.world_from_robot.theta;
+        let path_heading = heading - frenet.heading_error_rad;
+        let (target, reason) = match input.look_at {
+            Some(look)
+                if input.leader == LeaderStatus::Lost
+                    && p.search_turn_max_rad > 0.0
+                    && planned.v <= 1e-6 =>
+            {
+                let bearing = (look - input.world_from_robot.position()).angle();
+                let off = wrap_angle(bearing - path_heading)
+                    .clamp(-p.search_turn_max_rad, p.search_turn_max_rad);
+                (path_heading + off, Reason::LookingForLeader)
+            }
+            _ if self.turned_off_path => (path_heading, Reason::AligningWithPath),
+            _ => return None,
+        };
+        let error = wrap_angle(target - heading);
+        let previous = self.last_command.omega;
+        let step = p.limits.alpha_max * dt;
+        let on_target = error.abs() <= SPOT_TURN_DONE_RAD;
+        if on_target && previous.abs() <= 1e-6 {
+            // Facing the leader's last position the robot holds there, looking; on the
+            // path's heading it may drive on.
+            if reason == Reason::AligningWithPath {
+                self.turned_off_path = false;
+            }
+            return None;
+        }
+        if reason == Reason::LookingForLeader {
+            self.turned_off_path = true;
+        }
+        // Slow into the target heading at the turn-acceleration limit.
+        let wanted = if on_target {
+            0.0
+        } else {
+            let braking_rate = (2.0 * p.limits.alpha_max * error.abs()).sqrt();
+            error.signum() * braking_rate.min(p.spot_turn_rate_rad_s)
+        };
+        let omega = wanted.clamp(previous - step, previous + step);
+        Some((Twist::new(0.0, omega), reason))
+    }
+
     fn set_alarm(&mut self, on: bool, reason: Reason, stamp: Timestamp, events: &mut Vec<Event>) {
         if on != self.alarm {
             let kind = if on {
@@ -466,7 +577,9 @@ impl Supervisor {
         let stamp = input.stamp;
         let p = self.params;
         let following = self.mode == DriveMode::Follow;
-        if input.scan_in_robot.is_some() {
+        if let Some(points) = input.scan_in_robot {
+            let clearance = p.spot_turn_clearance_m;
+            self.spot_turn_clear = points.iter().all(|q| q.norm() > clearance);
             self.last_scan = Some(stamp);
         }
 
@@ -478,8 +591,18 @@ impl Supervisor {
         if self.state == MotionState::Fault {
             self.set_state(MotionState::Idle, Reason::EstimatorRecovered, stamp, events);
         }
-        if following && input.leader == LeaderStatus::Lost {
-            self.set_alarm(true, Reason::LeaderLost, stamp, events);
+        if matches!(
+            input.leader,
+            LeaderStatus::Tracked | LeaderStatus::Reacquired
+        ) {
+            self.hidden_since = None;
+        } else {
+            let hidden_s = stamp.secs_since(*self.hidden_since.get_or_insert(stamp));
+            if following && input.leader == LeaderStatus::Lost {
+                self.set_alarm(true, Reason::LeaderLost, stamp, events);
+            } else if following && hidden_s >= p.alarm_hidden_s {
+                self.set_alarm(true, Reason::LeaderHidden { hidden_s }, stamp, events);
+            }
         }
 
         // Until the first scan the way ahead is unknown: wait at rest (the robot has not
@@ -531,8 +654,10 @@ impl Supervisor {
             let distance_m = length - s;
             if distance_m > p.alarm_distance_m {
                 self.set_alarm(true, Reason::LeaderTooFar { distance_m }, stamp, events);
-            } else if input.leader == LeaderStatus::Tracked
-                && distance_m < p.alarm_distance_m - p.alarm_hysteresis_m
+            } else if matches!(
+                input.leader,
+                LeaderStatus::Tracked | LeaderStatus::Reacquired
+            ) && distance_m < p.alarm_distance_m - p.alarm_hysteresis_m
             {
                 self.set_alarm(false, Reason::LeaderBack { distance_m }, stamp, events);
             }
@@ -590,7 +715,10 @@ impl Supervisor {
             // Stay at rest until the obstacle has cleared: no creeping on its noisy edge.
             stop_s = stop_s.min(s);
         }
-        let holding = matches!(self.state, MotionState::Holding | MotionState::Arrived);
+        let holding = matches!(
+            self.state,
+            MotionState::Holding | MotionState::Arrived | MotionState::Turning
+        );
         if holding && self.obstacle.is_none() && !scan_stale && end_stop - s <= p.resume_gap_m {
             // Stay put until the stop point has moved on by more than the resume gap.
             stop_s = stop_s.min(s);
@@ -598,14 +726,26 @@ impl Supervisor {
         let plan = self.planner.plan(path, s, stop_s, cap, &p.limits, dt);
         let step_m = self.last_command.v.max(0.0) * dt;
         let kappa = self.follower.curvature_over_step(&frenet, path, step_m);
-        let twist = p.limits.shape(kappa, plan.v, self.last_command, dt);
+        let mut twist = p.limits.shape(kappa, plan.v, self.last_command, dt);
         self.report.kappa = kappa;
         self.report.plan = Some(plan);
         self.report.stop_s = Some(stop_s);
 
+        // 5. Turning on the spot, from rest.
+        let spot_turn = if following && !scan_stale {
+            self.spot_turn(input, &frenet, twist, dt)
+        } else {
+            None
+        };
+        if let Some((turn, _)) = spot_turn {
+            twist = turn;
+        }
+
         // The state that describes this command.
         let at_rest = twist.v <= 1e-6;
-        let (to, reason) = if let Some(obstacle) = self.obstacle {
+        let (to, reason) = if let Some((_, reason)) = spot_turn {
+            (MotionState::Turning, reason)
+        } else if let Some(obstacle) = self.obstacle {
             let distance_m = obstacle.s - s;
             if at_rest {
                 (
@@ -617,19 +757,15 @@ impl Supervisor {
             }
         } else if scan_stale {
             (MotionState::Blocked, Reason::NoScan { age_s: scan_age_s })
-        } else if end_stop - s <= p.hold_tolerance_m && twist.v <= 0.05 {
+        } else if (end_stop - s <= p.hold_tolerance_m && twist.v <= 0.05)
+            || (holding && end_stop - s <= p.resume_gap_m)
+        {
+            // At rest at the stop point, or holding until it has moved on by the gap.
             if following {
                 (MotionState::Holding, Reason::ReachedFollowDistance)
             } else {
                 (MotionState::Arrived, Reason::EndOfPath)
             }
-        } else if holding && end_stop - s <= p.resume_gap_m {
-            let reason = if following {
-                Reason::ReachedFollowDistance
-            } else {
-                Reason::EndOfPath
-            };
-            (self.state, reason)
         } else {
             let reason = match self.state {
                 MotionState::Slowing => Reason::ObstacleCleared,

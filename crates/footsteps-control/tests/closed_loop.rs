@@ -431,6 +431,137 @@ fn a_lost_leader_raises_the_alarm_and_finding_it_near_switches_it_off() {
     assert!(run.twists[79].v > 0.0);
 }
 
+/// Out of sight for `alarm_hidden_s` the leader is asked to wait: the alarm sounds while
+/// the estimator still coasts, and goes off once they are seen again near enough.
+#[test]
+fn a_leader_out_of_sight_for_half_a_second_raises_the_alarm() {
+    use footsteps_control::LeaderStatus;
+    let full = PiecewisePath::line(Pose2::IDENTITY, 60.0).unwrap();
+    let params = SupervisorParams::default();
+    let steps_to_alarm = (params.alarm_hidden_s / common::DT).round() as usize;
+    assert_eq!(steps_to_alarm, 10, "the test assumes the 0.5 s default");
+    let mut run = Loop::new(params, DriveMode::Follow, Pose2::IDENTITY);
+    let scan: [Point2; 0] = [];
+    let hidden = 40..70;
+    for k in 0..100 {
+        let path = Prefix {
+            full: &full,
+            length: 3.0 + 0.02 * k as f64,
+        };
+        let mut input = run.input(Some(&path)).with_scan(&scan);
+        if hidden.contains(&k) {
+            input.leader = LeaderStatus::Hidden;
+        }
+        run.step_input(&input);
+        let expected = (hidden.start + steps_to_alarm..hidden.end).contains(&k);
+        assert_eq!(run.sup.alarm(), expected, "step {k}");
+    }
+    let alarms: Vec<_> = run
+        .events
+        .iter()
+        .filter(|e| matches!(e.kind, EventKind::AlarmOn | EventKind::AlarmOff))
+        .map(|e| (e.kind, e.reason))
+        .collect();
+    match alarms[..] {
+        [
+            (EventKind::AlarmOn, Reason::LeaderHidden { hidden_s }),
+            (EventKind::AlarmOff, Reason::LeaderBack { .. }),
+        ] => assert!((hidden_s - 0.5).abs() < 1e-9, "{hidden_s}"),
+        _ => panic!("{alarms:?}"),
+    }
+    // Briefly hidden (a pedestrian passing in between) is no reason to call the leader.
+    let mut quiet = Loop::new(params, DriveMode::Follow, Pose2::IDENTITY);
+    for k in 0..100 {
+        let path = Prefix {
+            full: &full,
+            length: 3.0 + 0.02 * k as f64,
+        };
+        let mut input = quiet.input(Some(&path)).with_scan(&scan);
+        if k % 12 < 9 {
+            input.leader = LeaderStatus::Hidden;
+        }
+        quiet.step_input(&input);
+        assert!(!quiet.sup.alarm(), "step {k}");
+    }
+}
+
+/// Re-acquiring a lost leader needs the camera, which sees ±35° ahead only: a robot
+/// holding for one turns on the spot to face where they were last seen (at most
+/// `search_turn_max_rad` off the path's heading), and once the leader is back it turns
+/// onto the path before it drives on. Something inside the footprint's sweep forbids it.
+#[test]
+fn a_robot_holding_for_a_lost_leader_turns_to_look_for_them_and_back_before_driving() {
+    use footsteps_control::LeaderStatus;
+    let full = PiecewisePath::line(Pose2::IDENTITY, 60.0).unwrap();
+    let params = SupervisorParams {
+        scan_timeout_s: f64::INFINITY,
+        ..SupervisorParams::default()
+    };
+    let short = Prefix {
+        full: &full,
+        length: 2.0,
+    };
+    let long = Prefix {
+        full: &full,
+        length: 6.0,
+    };
+    // Last seen straight to the left of the path: beyond the turn limit.
+    let look = Point2::new(1.4, 3.0);
+    let mut run = Loop::new(params, DriveMode::Follow, Pose2::IDENTITY);
+    let scan: [Point2; 0] = [];
+    let mut turned = false;
+    for _ in 0..(12.0 / DT) as usize {
+        let mut input = run.input(Some(&short)).with_scan(&scan);
+        input.leader = LeaderStatus::Lost;
+        input.look_at = Some(look);
+        let twist = run.step_input(&input);
+        assert!(twist.omega.abs() <= params.spot_turn_rate_rad_s + 1e-12);
+        if twist.omega.abs() > 0.0 {
+            assert_eq!(twist.v, 0.0, "a turn on the spot does not drive");
+            assert_eq!(run.sup.state(), MotionState::Turning);
+            turned = true;
+        }
+    }
+    assert!(turned);
+    let at = run.pose;
+    assert!(
+        (at.x - 1.4).abs() < 0.06,
+        "rests at the last footstep: {at:?}"
+    );
+    assert!(
+        (at.theta - params.search_turn_max_rad).abs() < 0.03,
+        "faces the leader as far as allowed: {at:?}"
+    );
+    assert_eq!(run.sup.state(), MotionState::Holding);
+    // The leader is back and the path grows: first the turn back, then the drive.
+    let mut drove_at = None;
+    for k in 0..(12.0 / DT) as usize {
+        let input = run.input(Some(&long)).with_scan(&scan);
+        let heading_before = run.pose.theta;
+        let twist = run.step_input(&input);
+        if twist.v > 0.0 && drove_at.is_none() {
+            drove_at = Some(k);
+            assert!(
+                heading_before.abs() < 0.03,
+                "drove off at {heading_before} rad"
+            );
+        }
+    }
+    assert!(drove_at.is_some_and(|k| k > 10), "{drove_at:?}");
+    let end = run.pose;
+    assert!((end.x - 4.5).abs() < 0.06 && end.y.abs() < 0.01, "{end:?}");
+    // A wall beside the robot, inside the footprint's sweep: no turn.
+    let mut cramped = Loop::new(params, DriveMode::Follow, Pose2::new(1.4, 0.0, 0.0));
+    let wall = [Point2::new(0.0, 0.38)];
+    for _ in 0..(5.0 / DT) as usize {
+        let mut input = cramped.input(Some(&short)).with_scan(&wall);
+        input.leader = LeaderStatus::Lost;
+        input.look_at = Some(look);
+        let twist = cramped.step_input(&input);
+        assert_eq!(twist.omega, 0.0);
+    }
+}
+
 /// A hidden leader's footsteps are known free: the robot closes up to
 /// `hidden_follow_distance_m` behind the path's end to look round whatever hid them, and
 /// keeps the following distance while the leader is seen. Anything at the path's end is
