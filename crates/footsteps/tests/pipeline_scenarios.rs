@@ -134,29 +134,28 @@ fn the_teach_loop_is_followed_to_its_end() {
 #[test]
 fn a_colleague_stepping_out_from_behind_a_table_is_not_taken_for_the_leader() {
     // Seeds 7 and 19 once switched to the colleague: half hidden by table 2's corner, the
-    // centroid of their returns slid like the hidden leader. lab does not meet the error
-    // bars in every run yet (docs/EVALUATION.md; seed 19 comes to 0.102 m), so only the
-    // identity, the walk and safety are asserted here.
+    // centroid of their returns slid like the hidden leader.
     for seed in [7, 19] {
         let report = run("lab.toml", seed, false);
-        let context = format!("lab seed {seed}: {report:#?}");
-        assert_eq!(report.identity_switches, 0, "{context}");
-        assert_eq!(report.collisions, 0, "{context}");
-        assert!(report.path_length_m > 15.0, "the walk is 16 m: {context}");
-        assert!(report.error_max_m < 0.35, "{context}");
+        check(&report, 0.10, 0.20);
+        assert!(report.path_length_m > 15.0, "the walk is 16 m: {report:#?}");
     }
 }
 
 #[test]
 fn a_leader_turning_out_of_sight_in_the_lab_is_followed_within_the_bars() {
-    // The pillar and table 2 hide the lab's leader while they turn. The bridge across each
-    // hidden stretch is the guessed walk (the clothoid tangent to the leader's headings,
-    // or the chord, whichever the robot fits through by the map); with straight bridges
-    // these runs had p95 0.19, 0.13 and 0.22 m. Seed 7's leader wove round the pillar's
-    // corner: the chord grazes it, the S-bend is kept.
-    for seed in [2, 5, 7] {
+    // The pillar and table 2 hide the lab's leader while they turn. Out of sight for
+    // half a second, the alarm asks them to wait (they heed it, as the paper's protocol
+    // has it); the path keeps a quarter second of predictions, and the bridge across the
+    // rest is laid once the leader walks on, tangent to both headings. Seed 3's robot
+    // rested where the camera could not see the waiting leader until it turned on the
+    // spot to face where it saw them last; seeds 4 and 16 turned the pillar's corner out
+    // of sight (p95 0.19 and 0.21 m when the leader walked on through the alarm).
+    for seed in [3, 4, 16] {
         let report = run("lab.toml", seed, false);
         check(&report, 0.10, 0.20);
         assert!(report.path_length_m > 15.0, "the walk is 16 m: {report:#?}");
+        // Lost twice at most, briefly: no wait for each other that never ends.
+        assert!(report.fusion_seconds["lost"] < 8.0, "{report:#?}");
     }
 }

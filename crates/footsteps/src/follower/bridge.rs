@@ -17,10 +17,12 @@
 //! - an S (both headings on the same side: two turns, which could lie anywhere along the
 //!   hidden stretch, and the chord is the middle of them all): the chord, then the
 //!   clothoid — a leader who wove round a pillar on the chord's line;
+//! - a leader found standing (no heading now): the circular arc leaving along the heading
+//!   they walked with when lost (the G1 clothoid to the mirrored heading), the least
+//!   turning walk that reaches them, then the chord;
 //! - a clothoid that is no plausible walk (an end heading more than [`MAX_END_TURN_RAD`]
 //!   off the chord: the person walked away and came back; or longer than
-//!   [`MAX_LENGTH_OVER_CHORD`] chords), or a heading unknown (a leader who stood still):
-//!   the chord.
+//!   [`MAX_LENGTH_OVER_CHORD`] chords), or no heading where they were lost: the chord.
 //!
 //! "Could drive" means every point of the guess is at least the clearance the caller
 //! asks (the safety corridor's half-width) from the map's walls; with no map every guess
@@ -125,9 +127,12 @@ pub fn hidden_walk(
 /// The clothoid's interior points and whether it is one turn, or `None` when it is no
 /// plausible walk.
 fn clothoid_walk(stretch: &HiddenStretch, step: f64) -> Option<(Vec<Point2>, bool)> {
-    let (h0, h1) = stretch.from_heading.zip(stretch.to_heading)?;
+    let h0 = stretch.from_heading?;
     let HiddenStretch { from, to, .. } = *stretch;
     let chord_angle = (to - from).angle();
+    // A leader found standing gives no heading: the least-turning walk from the known
+    // one is the circular arc, which meets the chord at the mirrored angle.
+    let h1 = stretch.to_heading.unwrap_or(2.0 * chord_angle - h0);
     let off0 = footsteps_core::wrap_angle(h0 - chord_angle);
     let off1 = footsteps_core::wrap_angle(h1 - chord_angle);
     if off0.abs() > MAX_END_TURN_RAD || off1.abs() > MAX_END_TURN_RAD {
@@ -291,6 +296,25 @@ mod tests {
         // Heading unknown: also the chord.
         let (_, shape) = hidden_walk(&stretch(from, None, to, Some(0.0)), 0.1, OPEN, 0.3);
         assert_eq!(shape, BridgeShape::Straight);
+    }
+
+    #[test]
+    fn a_leader_found_standing_gets_the_arc_from_their_last_heading() {
+        // Lost walking east at the origin, found standing at (1, 1): the quarter circle
+        // round (0, 1), tangent to the east at the start.
+        let from = Point2::new(0.0, 0.0);
+        let to = Point2::new(1.0, 1.0);
+        let (points, shape) = hidden_walk(&stretch(from, Some(0.0), to, None), 0.05, OPEN, 0.3);
+        assert_eq!(shape, BridgeShape::Clothoid);
+        let centre = Point2::new(0.0, 1.0);
+        for p in &points {
+            assert!((p.distance(centre) - 1.0).abs() < 1e-9, "{p:?}");
+        }
+        assert!(points[0].y < 0.01 && points[0].x > 0.0, "{:?}", points[0]);
+        // Found standing straight ahead: the chord itself.
+        let ahead = Point2::new(2.0, 0.0);
+        let (points, _) = hidden_walk(&stretch(from, Some(0.0), ahead, None), 0.1, OPEN, 0.3);
+        assert!(farthest_from_chord(&points, from, ahead) < 1e-9);
     }
 
     #[test]

@@ -124,6 +124,11 @@ pub struct FollowingConfig {
     pub follow_distance_m: f64,
     /// Distance along the path beyond which the alarm calls the leader back (m).
     pub alarm_distance_m: f64,
+    /// Time out of sight after which the alarm asks the leader to wait (s).
+    pub alarm_hidden_s: f64,
+    /// Largest turn on the spot (rad, off the path's heading) to face a lost leader's
+    /// last position; 0 disables it (a footprint that cannot turn on the spot).
+    pub search_turn_max_rad: f64,
     /// Gap kept in front of an obstacle on the path (m).
     pub stop_clearance_m: f64,
 }
@@ -134,6 +139,8 @@ impl Default for FollowingConfig {
         Self {
             follow_distance_m: s.speed.follow_distance_m,
             alarm_distance_m: s.alarm_distance_m,
+            alarm_hidden_s: s.alarm_hidden_s,
+            search_turn_max_rad: s.search_turn_max_rad,
             stop_clearance_m: s.stop_clearance_m,
         }
     }
@@ -287,6 +294,17 @@ impl RobotConfig {
             positive("following.follow_distance_m", f.follow_distance_m)?;
         params.control.alarm_distance_m =
             positive("following.alarm_distance_m", f.alarm_distance_m)?;
+        params.control.alarm_hidden_s = positive("following.alarm_hidden_s", f.alarm_hidden_s)?;
+        params.control.search_turn_max_rad = match f.search_turn_max_rad {
+            v if (0.0..=std::f64::consts::PI).contains(&v) => v,
+            v => {
+                return Err(bad(
+                    "following.search_turn_max_rad",
+                    v.to_string(),
+                    "must be in [0, π] (0 disables the turn)",
+                ));
+            }
+        };
         params.control.stop_clearance_m =
             positive("following.stop_clearance_m", f.stop_clearance_m)?;
         if f.alarm_distance_m <= f.follow_distance_m {
@@ -405,6 +423,18 @@ mod tests {
         let err = cfg.to_params("robot.toml").unwrap_err().to_string();
         assert!(
             err.contains("limits.max_speed_m_s") && err.contains("-1"),
+            "{err}"
+        );
+        let cfg =
+            RobotConfig::from_toml_str("[following]\nsearch_turn_max_rad = 4\n", "robot.toml")
+                .unwrap();
+        let err = cfg.to_params("robot.toml").unwrap_err().to_string();
+        assert!(err.contains("following.search_turn_max_rad"), "{err}");
+        let cfg = RobotConfig::from_toml_str("[following]\nalarm_hidden_s = inf\n", "robot.toml")
+            .unwrap();
+        let err = cfg.to_params("robot.toml").unwrap_err().to_string();
+        assert!(
+            err.contains("following.alarm_hidden_s") && err.contains("inf"),
             "{err}"
         );
         let cfg =

@@ -32,7 +32,9 @@ pub use config::{ConfigError, RobotConfig};
 pub use params::{FollowerParams, Recognition, SensorMounting};
 pub use state::{FollowerEvent, FollowerState};
 
-use footsteps_control::{ControlInput, DriveMode, EstimatorStatus, LeaderStatus, Supervisor};
+use footsteps_control::{
+    ControlInput, DriveMode, EstimatorStatus, EventKind, LeaderStatus, Supervisor,
+};
 use footsteps_core::{
     BeamDirections, CameraFrame, CameraIntrinsics, LaserScan, Message, OccupancyGrid, Odometry,
     PersonObservations, Point2, Pose2, Timestamp, Twist,
@@ -121,6 +123,8 @@ pub struct Follower {
     reacquired: Vec<LeaderEstimate>,
     /// The shapes of the bridges laid so far (clothoid, straight).
     bridges: BridgeCounts,
+    /// When the alarm went on, while it sounds.
+    alarm_since: Option<Timestamp>,
 }
 
 impl std::fmt::Debug for Follower {
@@ -185,6 +189,7 @@ impl Follower {
             bridge_pending: false,
             reacquired: Vec::new(),
             bridges: BridgeCounts::default(),
+            alarm_since: None,
         })
     }
 
@@ -269,10 +274,18 @@ impl Follower {
             ControlInput::new(odometry.stamp, world_from_robot, self.reconstructor.path());
         input.leader = leader_status;
         input.estimator = estimator_status;
+        input.look_at = self.last_leader_in_world.map(|e| e.position);
         if self.have_scan {
             input = input.with_scan(&self.scan_in_robot);
         }
         let (twist, control_events) = self.supervisor.step(&input);
+        for event in &control_events {
+            match event.kind {
+                EventKind::AlarmOn => self.alarm_since = Some(event.stamp),
+                EventKind::AlarmOff => self.alarm_since = None,
+                _ => {}
+            }
+        }
         events.extend(control_events.into_iter().map(FollowerEvent::Control));
         Ok(twist)
     }
@@ -284,7 +297,7 @@ impl Follower {
             // Re-acquired, but the path does not reach the leader yet (the filter restarts
             // and the bridge comes with its first estimate): the path's end is no measure
             // of the leader's distance, so the alarm must not go off on it.
-            _ if self.bridge_pending => LeaderStatus::Hidden,
+            _ if self.bridge_pending => LeaderStatus::Reacquired,
             _ => LeaderStatus::Tracked,
         };
         // The world filter's fault stops the robot while the FSM still holds a track whose
@@ -384,11 +397,29 @@ impl Follower {
     }
 
     /// The leader was lost while coasting: the held predictions join the path up to the
-    /// first one too uncertain to count as a footstep.
+    /// first one too uncertain to count as a footstep, and, from a leader who heeds the
+    /// alarm, only those of the coast's first [`FollowerParams::path_coast_commit_s`]:
+    /// asked to wait, they stood soon after, and the bridge laid once they are seen again
+    /// (arriving with the heading they walk on with) guesses the rest of the hidden walk
+    /// better than a prediction carried on through a turn. A leader who walked on for
+    /// [`FollowerParams::path_alarm_ignored_s`] of alarm before they were hidden does not
+    /// heed it, and keeps all the predictions the uncertainty allows.
     fn commit_coasted_on_loss(&mut self) -> Result<(), FollowerError> {
         let max_sigma = self.params.path_coast_max_sigma_m;
-        for held in std::mem::take(&mut self.coasted) {
-            if held.position_sigma_m > max_sigma {
+        let held = std::mem::take(&mut self.coasted);
+        let Some(hidden_from) = held.first().map(|h| h.stamp) else {
+            return Ok(());
+        };
+        let alarm_ignored = self
+            .alarm_since
+            .is_some_and(|on| hidden_from.secs_since(on) >= self.params.path_alarm_ignored_s);
+        let horizon_s = if alarm_ignored {
+            f64::INFINITY
+        } else {
+            self.params.path_coast_commit_s
+        };
+        for held in held {
+            if held.position_sigma_m > max_sigma || held.stamp.secs_since(hidden_from) > horizon_s {
                 break;
             }
             self.offer_to_path(held.stamp, &held)?;

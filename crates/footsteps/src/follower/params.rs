@@ -116,6 +116,16 @@ pub struct FollowerParams {
     /// prediction kept when the leader is lost, default 0.3: about a second of walking
     /// unseen; later predictions drift sideways by tens of centimetres.
     pub path_coast_max_sigma_m: f64,
+    /// Of a leader lost while coasting, only the predictions of the coast's first this
+    /// many seconds join the path, default 0.25 s: a leader who heeds the alarm (it
+    /// sounds after [`footsteps_control::SupervisorParams::alarm_hidden_s`] out of sight)
+    /// stands soon after, and predictions carried on through a hidden turn overshoot it.
+    /// (docs/EVALUATION.md has the lab runs with 0, 0.25 and 0.5 s.)
+    pub path_coast_commit_s: f64,
+    /// A leader who walked on for this long (s) with the alarm sounding before they were
+    /// hidden does not heed it: their predictions are kept as far as
+    /// `path_coast_max_sigma_m` allows, default 1.5 s (a reaction and a stop).
+    pub path_alarm_ignored_s: f64,
     /// Spacing (m) of the bridge laid from the path's end to a leader seen again after a
     /// hidden stretch, default 0.1: enough samples for the LOESS to reach the leader even
     /// if they now stand still.
@@ -161,6 +171,8 @@ impl Default for FollowerParams {
             path_standing_radius_m: 0.25,
             path_coast_agreement_m: 0.3,
             path_coast_max_sigma_m: 0.3,
+            path_coast_commit_s: 0.25,
+            path_alarm_ignored_s: 1.5,
             path_bridge_step_m: 0.1,
             path_bridge_heading_run_m: 0.4,
             path_bridge_heading_wait_s: 1.0,

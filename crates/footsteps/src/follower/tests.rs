@@ -131,9 +131,10 @@ fn estimate_at(t: f64, p: Point2, v: Point2) -> LeaderEstimate {
 }
 
 /// Walking east along y = 0, the leader turns north at (6.5, 0) out of sight and is
-/// seen again at (6.5, 1.5) walking north. The bridge waits for half a metre of the new
-/// walk to know the heading, then runs round the corner (the quarter circle tangent to
-/// both legs, 0.62 m from it) instead of cutting it (the chord passes 1.06 m away).
+/// seen again at (6.5, 1.5) walking north. The bridge waits for 0.4 m of the new walk
+/// to know the heading, then runs round the corner (the quarter circle tangent to both
+/// legs, 0.62 m from it) instead of cutting it (the chord passes 1.06 m away); for a
+/// leader found standing it waits a second and lays the arc from the old heading.
 #[test]
 fn a_corner_turned_out_of_sight_is_bridged_round_it() {
     let corner = Point2::new(6.5, 0.0);
@@ -179,13 +180,12 @@ fn a_corner_turned_out_of_sight_is_bridged_round_it() {
     assert_eq!((bridges.clothoid, bridges.straight), (1, 0));
     assert!(nearest < 0.7, "the path passes {nearest} m from the corner");
     let (nearest, shown_after, bridges) = run(false);
-    // The standing leader's heading is waited for a second, then the chord is laid.
+    // The standing leader's heading is waited for a second; then the arc leaving along
+    // the heading they were lost with is laid, here the same quarter circle (the chord
+    // would pass 1.06 m from the corner).
     assert_eq!(shown_after, Some(20));
-    assert_eq!((bridges.clothoid, bridges.straight), (0, 1));
-    assert!(
-        nearest > 1.0,
-        "the chord passes {nearest} m from the corner"
-    );
+    assert_eq!((bridges.clothoid, bridges.straight), (1, 0));
+    assert!(nearest < 0.7, "the arc passes {nearest} m from the corner");
 }
 
 /// A leader re-acquired 4 m on, standing still, gives the path one position and then
@@ -225,27 +225,43 @@ fn a_leader_reacquired_far_on_is_bridged_to_the_path() {
 }
 
 /// Lost while hidden: the predictions join the path up to the first one too uncertain
-/// to be a footstep (the sideways drift of a long dead reckoning stays out).
+/// to be a footstep (the sideways drift of a long dead reckoning stays out), and of a
+/// leader who heeds the alarm only those of the coast's first quarter second: asked to
+/// wait, they stood soon after.
 #[test]
 fn on_a_loss_only_the_confident_predictions_join_the_path() {
-    let mut follower =
-        Follower::new(FollowerParams::default(), Pose2::IDENTITY, None, None).unwrap();
-    let t0 = walk(&mut follower, 5.0);
-    let before = follower.reconstructor.recorder().recorded();
-    for k in 1..=40 {
-        let t = t0 + 0.05 * k as f64;
-        let mut e = estimate(t, 5.0 + 1.1 * 0.05 * k as f64, 1.1);
-        // The uncertainty grows by 1.5 cm per step: past 0.3 m after 20 steps.
-        e.position_sigma_m = 0.015 * k as f64;
-        // And the prediction drifts sideways once it is uncertain.
-        e.position.y = if k > 20 { 0.02 * (k - 20) as f64 } else { 0.0 };
-        follower.coasted.push(e);
-    }
-    follower.commit_coasted_on_loss().unwrap();
-    assert!(follower.coasted.is_empty());
-    let recorded = follower.reconstructor.recorder().recorded() - before;
+    let recorded_after = |alarm_for_s: Option<f64>| {
+        let mut follower =
+            Follower::new(FollowerParams::default(), Pose2::IDENTITY, None, None).unwrap();
+        let t0 = walk(&mut follower, 5.0);
+        let hidden_from = t0 + 0.05;
+        follower.alarm_since = alarm_for_s.map(|a| Timestamp::from_secs_f64(hidden_from - a));
+        let before = follower.reconstructor.recorder().recorded();
+        for k in 1..=40 {
+            let t = t0 + 0.05 * k as f64;
+            let mut e = estimate(t, 5.0 + 1.1 * 0.05 * k as f64, 1.1);
+            // The uncertainty grows by 1.5 cm per step: past 0.3 m after 20 steps.
+            e.position_sigma_m = 0.015 * k as f64;
+            // And the prediction drifts sideways once it is uncertain.
+            e.position.y = if k > 20 { 0.02 * (k - 20) as f64 } else { 0.0 };
+            follower.coasted.push(e);
+        }
+        follower.commit_coasted_on_loss().unwrap();
+        assert!(follower.coasted.is_empty());
+        follower.reconstructor.recorder().recorded() - before
+    };
+    // Walking on through 2 s of alarm, the leader does not heed it.
+    let recorded = recorded_after(Some(2.0));
     assert!(
         (15..=20).contains(&recorded),
         "{recorded} predictions recorded"
     );
+    // Hidden with no alarm yet (or one that just went on): 0.25 s, six predictions.
+    for alarm in [None, Some(0.5)] {
+        let recorded = recorded_after(alarm);
+        assert!(
+            (4..=6).contains(&recorded),
+            "{alarm:?}: {recorded} predictions recorded"
+        );
+    }
 }

@@ -176,6 +176,13 @@ pub fn run_pipeline_observed(
                     }
                     for event in &output.events {
                         score.event(event);
+                        if let FollowerEvent::Control(e) = event {
+                            match e.kind {
+                                EventKind::AlarmOn => sim.set_alarm(true),
+                                EventKind::AlarmOff => sim.set_alarm(false),
+                                _ => {}
+                            }
+                        }
                     }
                     if let (Message::Scan(_), Some(update)) = (message, follower.last_update()) {
                         if let Some(estimate) = &update.estimate {
