@@ -578,8 +578,8 @@ impl Supervisor {
         let p = self.params;
         let following = self.mode == DriveMode::Follow;
         if let Some(points) = input.scan_in_robot {
-            let clearance = p.spot_turn_clearance_m;
-            self.spot_turn_clear = points.iter().all(|q| q.norm() > clearance);
+            let clearance_sq = p.spot_turn_clearance_m * p.spot_turn_clearance_m;
+            self.spot_turn_clear = points.iter().all(|q| q.norm_squared() > clearance_sq);
             self.last_scan = Some(stamp);
         }
 
