@@ -485,6 +485,16 @@ fn a_leader_out_of_sight_for_half_a_second_raises_the_alarm() {
     }
 }
 
+/// A straight 60 m path, and the default parameters without the scan timeout (these loops
+/// hand over only the scans that matter to them).
+fn straight_without_scan_timeout() -> (PiecewisePath, SupervisorParams) {
+    let params = SupervisorParams {
+        scan_timeout_s: f64::INFINITY,
+        ..SupervisorParams::default()
+    };
+    (PiecewisePath::line(Pose2::IDENTITY, 60.0).unwrap(), params)
+}
+
 /// Re-acquiring a lost leader needs the camera, which sees ±35° ahead only: a robot
 /// holding for one turns on the spot to face where they were last seen (at most
 /// `search_turn_max_rad` off the path's heading), and once the leader is back it turns
@@ -492,11 +502,7 @@ fn a_leader_out_of_sight_for_half_a_second_raises_the_alarm() {
 #[test]
 fn a_robot_holding_for_a_lost_leader_turns_to_look_for_them_and_back_before_driving() {
     use footsteps_control::LeaderStatus;
-    let full = PiecewisePath::line(Pose2::IDENTITY, 60.0).unwrap();
-    let params = SupervisorParams {
-        scan_timeout_s: f64::INFINITY,
-        ..SupervisorParams::default()
-    };
+    let (full, params) = straight_without_scan_timeout();
     let short = Prefix {
         full: &full,
         length: 2.0,
@@ -569,11 +575,7 @@ fn a_robot_holding_for_a_lost_leader_turns_to_look_for_them_and_back_before_driv
 #[test]
 fn a_hidden_leader_is_approached_to_the_last_footstep_and_an_obstacle_there_stops_it() {
     use footsteps_control::LeaderStatus;
-    let full = PiecewisePath::line(Pose2::IDENTITY, 60.0).unwrap();
-    let params = SupervisorParams {
-        scan_timeout_s: f64::INFINITY,
-        ..SupervisorParams::default()
-    };
+    let (full, params) = straight_without_scan_timeout();
     let path = Prefix {
         full: &full,
         length: 5.0,

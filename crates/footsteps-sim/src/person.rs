@@ -341,16 +341,21 @@ impl Walker {
 mod tests {
     use super::*;
 
-    fn walk(route: Vec<Waypoint>, seconds: f64) -> (Walker, Vec<PersonTruth>) {
-        let mut w = Walker::new(
+    /// A leader at the origin who stands until `start_s`, then walks `route`.
+    fn leader(route: Vec<Waypoint>, start_s: f64) -> Walker {
+        Walker::new(
             PersonId::LEADER,
             WalkerParams::default(),
             Pose2::IDENTITY,
             Behaviour::Route(route),
-            1.0,
+            start_s,
             false,
             false,
-        );
+        )
+    }
+
+    fn walk(route: Vec<Waypoint>, seconds: f64) -> (Walker, Vec<PersonTruth>) {
+        let mut w = leader(route, 1.0);
         let mut out = Vec::new();
         let dt = 0.01;
         for k in 0..(seconds / dt) as usize {
@@ -368,15 +373,7 @@ mod tests {
             speed_m_s: 1.0,
             stop_s: 0.0,
         }];
-        let mut w = Walker::new(
-            PersonId::LEADER,
-            WalkerParams::default(),
-            Pose2::IDENTITY,
-            Behaviour::Route(route),
-            0.0,
-            false,
-            false,
-        );
+        let mut w = leader(route, 0.0);
         if let Some(r) = reaction_s {
             w.heed_alarm(r);
         }
