@@ -432,7 +432,8 @@ fn a_lost_leader_raises_the_alarm_and_finding_it_near_switches_it_off() {
 }
 
 /// Out of sight for `alarm_hidden_s` the leader is asked to wait: the alarm sounds while
-/// the estimator still coasts, and goes off once they are seen again near enough.
+/// the estimator still coasts, and goes off once they are seen again near enough, even
+/// before the path reaches them.
 #[test]
 fn a_leader_out_of_sight_for_half_a_second_raises_the_alarm() {
     use footsteps_control::LeaderStatus;
@@ -451,6 +452,9 @@ fn a_leader_out_of_sight_for_half_a_second_raises_the_alarm() {
         let mut input = run.input(Some(&path)).with_scan(&scan);
         if hidden.contains(&k) {
             input.leader = LeaderStatus::Hidden;
+        } else if (hidden.end..hidden.end + 10).contains(&k) {
+            // Seen again before the path reaches them: the alarm lets them walk on.
+            input.leader = LeaderStatus::Reacquired;
         }
         run.step_input(&input);
         let expected = (hidden.start + steps_to_alarm..hidden.end).contains(&k);
