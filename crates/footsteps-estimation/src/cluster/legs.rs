@@ -2,6 +2,22 @@
 //! few clusters in scan order only.
 
 use super::{Cluster, ClusterParams, Object, ObjectKind};
+use footsteps_core::Point2;
+
+/// Where a cluster's object centre lies (m, ⟨L⟩): a leg-sized cluster's centroid moved
+/// away from the LIDAR by π/4 of the leg radius (see [`ClusterParams::leg_radius_m`]),
+/// anything wider its centroid.
+fn object_centre(cluster: &Cluster, is_leg: bool, params: &ClusterParams) -> Point2 {
+    let centroid = cluster.centroid_in_lidar;
+    let range = centroid.norm();
+    if !is_leg || range <= 0.0 {
+        return centroid;
+    }
+    centroid * (1.0 + std::f64::consts::FRAC_PI_4 * params.leg_radius_m / range)
+}
+
+/// How many clusters seen far behind a leg the partner search passes over at most.
+const SKIPPED_BEHIND_MAX: usize = 4;
 
 /// The nearest unused leg among the `window` clusters after `i` (wrapping around when
 /// `wrap`), within the pair distance: `(index, squared distance)`.
@@ -16,12 +32,25 @@ fn nearest_partner(
     let n = clusters.len();
     let limit2 = params.max_leg_pair_distance_m * params.max_leg_pair_distance_m;
     let mut best: Option<(usize, f64)> = None;
-    for offset in 1..=params.leg_search_window {
+    let range_i = clusters[i].centroid_in_lidar.norm();
+    let mut looked_at = 0;
+    // Clusters seen far behind, through the gap between two legs (someone walking
+    // towards the robot behind the leader), cannot be a partner and do not use up the
+    // window; a bound on all clusters passed keeps the search O(1) per leg.
+    for offset in 1..=SKIPPED_BEHIND_MAX + params.leg_search_window {
+        if looked_at == params.leg_search_window {
+            break;
+        }
         let j = if wrap { (i + offset) % n } else { i + offset };
         if j >= n || j == i {
             break;
         }
-        if used[j] || !is_leg[j] {
+        let behind = clusters[j].point_count < params.min_points
+            && clusters[j].centroid_in_lidar.norm() - range_i > params.max_leg_pair_distance_m;
+        if !behind {
+            looked_at += 1;
+        }
+        if behind || used[j] || !is_leg[j] {
             continue;
         }
         let d2 = (clusters[j].centroid_in_lidar - clusters[i].centroid_in_lidar).norm_squared();
@@ -85,7 +114,9 @@ pub(super) fn merge_legs(clusters: &[Cluster], params: &ClusterParams, wrap: boo
                 let d = &clusters[j];
                 let across = pair_width(c, d);
                 Object {
-                    centroid_in_lidar: (c.centroid_in_lidar + d.centroid_in_lidar) * 0.5,
+                    centroid_in_lidar: (object_centre(c, true, params)
+                        + object_centre(d, true, params))
+                        * 0.5,
                     width_m: across,
                     point_count: c.point_count + d.point_count,
                     kind: ObjectKind::LegPair,
@@ -96,7 +127,7 @@ pub(super) fn merge_legs(clusters: &[Cluster], params: &ClusterParams, wrap: boo
                 }
             }
             None => Object {
-                centroid_in_lidar: c.centroid_in_lidar,
+                centroid_in_lidar: object_centre(c, is_leg[i], params),
                 width_m: c.width_m,
                 point_count: c.point_count,
                 kind: ObjectKind::Single,

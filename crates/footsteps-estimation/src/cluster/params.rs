@@ -22,6 +22,14 @@ pub struct ClusterParams {
     /// Minimum richness: the fewest returns a cluster must have to be kept. Default 3.
     /// A 12 cm leg at 8 m spans about 2.5 beams of 0.3°, so higher values lose far legs.
     pub min_points: usize,
+    /// Beyond this range (m) a cluster needs only `far_min_points` returns. Default 7.5 m:
+    /// from there on a 12 cm leg spans fewer than 3 beams of 0.3°, and a walking leader's
+    /// legs, dropped as too poor, leave only the scans where they happen to merge into one
+    /// cluster, bodily ±0.1 m off to one side (the leader of `f_too_fast`, 9–12 m ahead,
+    /// was lost on 40 % of its scans there).
+    pub far_range_m: f64,
+    /// The fewest returns kept from a cluster beyond `far_range_m`. Default 2.
+    pub far_min_points: usize,
     /// Optional lower range limit (m) on top of the scan's own `range_min`. Default 0.0.
     pub min_range_m: f64,
     /// Optional upper range limit (m) on top of the scan's own `range_max`. Default
@@ -29,6 +37,15 @@ pub struct ClusterParams {
     pub max_range_m: f64,
     /// Widest cluster (m, first-to-last return) that may be a leg. Default 0.30 m.
     pub max_leg_width_m: f64,
+    /// Radius (m) of a leg at the LIDAR's height, by which a leg's centre is put behind
+    /// the mean of its returns. Default 0: the mean is taken as the centre. The LIDAR sees
+    /// only the near half of a leg, with returns evenly spread across it, so their mean
+    /// lies π/4 of the radius in front of the leg's centre (4.7 cm for a 0.06 m shin, at
+    /// every range), towards the robot, which is the inside of every corner the robot
+    /// follows the leader round. 0.06 halves the corner error of the simulated scenarios
+    /// with geometric recognition, but with the CNN recogniser it left more lab runs
+    /// outside the bars (docs/EVALUATION.md), so it is not on by default.
+    pub leg_radius_m: f64,
     /// Largest distance (m) between two leg centroids that are merged into one person
     /// (the body width plus a stride). Default 0.55 m.
     pub max_leg_pair_distance_m: f64,
@@ -54,9 +71,12 @@ impl Default for ClusterParams {
             join_range_factor: 1.5,
             max_skipped_beams: 3,
             min_points: 3,
+            far_range_m: 7.5,
+            far_min_points: 2,
             min_range_m: 0.0,
             max_range_m: f64::INFINITY,
             max_leg_width_m: 0.30,
+            leg_radius_m: 0.0,
             max_leg_pair_distance_m: 0.55,
             max_person_width_m: 0.80,
             leg_search_window: 2,
@@ -90,6 +110,30 @@ impl ClusterParams {
                 field: "join_range_factor",
                 value: self.join_range_factor,
                 reason: "must be finite and non-negative",
+            });
+        }
+        if !(self.leg_radius_m.is_finite()
+            && self.leg_radius_m >= 0.0
+            && 2.0 * self.leg_radius_m <= self.max_leg_width_m)
+        {
+            return Err(ClusterError::InvalidParameter {
+                field: "leg_radius_m",
+                value: self.leg_radius_m,
+                reason: "must be finite, non-negative and at most half of max_leg_width_m",
+            });
+        }
+        if self.far_min_points == 0 {
+            return Err(ClusterError::InvalidParameter {
+                field: "far_min_points",
+                value: 0.0,
+                reason: "must be at least 1",
+            });
+        }
+        if self.far_range_m.is_nan() || self.far_range_m <= 0.0 {
+            return Err(ClusterError::InvalidParameter {
+                field: "far_range_m",
+                value: self.far_range_m,
+                reason: "must be positive (infinity: never)",
             });
         }
         if !(self.min_range_m.is_finite() && self.min_range_m >= 0.0) {

@@ -177,7 +177,13 @@ pub(super) fn segment_scan(
 
     let mut clusters = Vec::with_capacity(segments.len());
     for seg in segments {
-        if seg.count >= params.min_points {
+        let range = 0.5 * (seg.first_range + seg.last_range);
+        let needed = if range >= params.far_range_m {
+            params.far_min_points.min(params.min_points)
+        } else {
+            params.min_points
+        };
+        if seg.count >= needed {
             clusters.push(seg.into_cluster());
         } else {
             warnings.poor_segments += 1;

@@ -187,7 +187,7 @@ fn a_leader_mid_stride_beside_a_companion_is_one_pair() {
         circle(1.75, 0.57),
         circle(1.67, 0.38),
     ];
-    let out = run(&rplidar_scan(&shapes));
+    let out = run(&bag_scan(&shapes));
     assert_eq!(out.clusters.len(), 4, "{:?}", out.clusters);
     let pairs: Vec<_> = out
         .objects
@@ -479,8 +479,124 @@ proptest! {
         }
         prop_assert!(owner.iter().all(|&k| k == 1));
         for c in &out.clusters {
-            prop_assert!(c.centroid_in_lidar.is_finite() && c.point_count >= 3);
+            // Two returns make a cluster only far away: one of them beyond `far_range_m`.
+            let (lo, hi) = (c.bounds_min_in_lidar, c.bounds_max_in_lidar);
+            let farthest = [lo, hi, Point2::new(lo.x, hi.y), Point2::new(hi.x, lo.y)]
+                .iter()
+                .map(|p| p.norm())
+                .fold(0.0, f64::max);
+            prop_assert!(c.centroid_in_lidar.is_finite());
+            prop_assert!(c.point_count >= 3 || (c.point_count == 2 && farthest >= 7.5), "{:?}", c);
             prop_assert!(c.centroid_in_lidar.x >= c.bounds_min_in_lidar.x - 1e-9 && c.centroid_in_lidar.x <= c.bounds_max_in_lidar.x + 1e-9);
         }
+    }
+}
+
+#[test]
+fn far_away_two_returns_are_a_cluster_but_nearer_they_are_too_poor() {
+    let mut scan = cast(0.0, 0.005, 100, 25.0, &[]);
+    scan.ranges[10] = 5.0;
+    scan.ranges[11] = 5.0;
+    scan.ranges[50] = 9.0;
+    scan.ranges[51] = 9.0;
+    let out = run(&scan);
+    assert_eq!(out.clusters.len(), 1, "{:?}", out.clusters);
+    assert_eq!(
+        (out.clusters[0].first_beam, out.clusters[0].point_count),
+        (50, 2)
+    );
+    assert_eq!(out.warnings.poor_segments, 1);
+    // An infinite far range switches the rule off.
+    let never = ClusterParams {
+        far_range_m: f64::INFINITY,
+        ..ClusterParams::default()
+    };
+    let out = cluster_scan(&scan, &never).unwrap();
+    assert!(out.clusters.is_empty(), "{:?}", out.clusters);
+    assert_eq!(out.warnings.poor_segments, 2);
+}
+
+/// Someone walking towards the robot far behind the leader shows through the gap between
+/// the leader's legs as two poor clusters; they must not use up the leg search window.
+#[test]
+fn poor_clusters_seen_far_behind_between_two_legs_do_not_split_the_pair() {
+    // The bag's partial scan: no wrap-around, so the pair can only form left to right.
+    let inc = 4.72 / 767.0;
+    // A 5 cm circle at 9 m centred midway between two beams gives exactly two returns.
+    let poor_circle_at = |beam: f64| {
+        let bearing = -2.36 + (beam + 0.5) * inc;
+        Shape::Circle {
+            centre: Point2::from_angle(bearing) * 9.0,
+            radius: 0.05,
+        }
+    };
+    let straight_ahead = (2.36 / inc).round();
+    let [l, r] = legs_at(Point2::new(4.0, 0.0), 0.45);
+    let shapes = [
+        l,
+        r,
+        poor_circle_at(straight_ahead - 4.0),
+        poor_circle_at(straight_ahead + 3.0),
+    ];
+    let out = run(&bag_scan(&shapes));
+    assert_eq!(out.clusters.len(), 4, "{:?}", out.clusters);
+    let far: Vec<_> = out.clusters.iter().filter(|c| c.range_m() > 8.0).collect();
+    assert_eq!(far.len(), 2, "{far:?}");
+    assert!(far.iter().all(|c| c.point_count == 2), "{far:?}");
+    let leader = out
+        .objects
+        .iter()
+        .find(|o| o.centroid_in_lidar.distance(Point2::new(4.0, 0.0)) < 0.1)
+        .unwrap_or_else(|| panic!("no object at the leader: {:?}", out.objects));
+    assert_eq!(leader.kind, ObjectKind::LegPair, "{leader:?}");
+    assert!(leader.point_count > 4, "{leader:?}");
+}
+
+#[test]
+fn a_leg_pair_centre_is_the_legs_centres_not_their_visible_fronts() {
+    let truth = Point2::new(2.5, 0.4);
+    let scan = rplidar_scan(&legs_at(truth, 0.25));
+    let shin = ClusterParams {
+        leg_radius_m: 0.06,
+        ..ClusterParams::default()
+    };
+    let corrected = cluster_scan(&scan, &shin).unwrap().objects[0].centroid_in_lidar;
+    let uncorrected = run(&scan).objects[0].centroid_in_lidar;
+    // The mean of a leg's returns lies π/4 · r = 4.7 cm in front of its centre.
+    let short_by = truth.norm() - uncorrected.norm();
+    assert!((0.035..0.06).contains(&short_by), "{uncorrected:?}");
+    assert!(corrected.distance(truth) < 0.012, "{corrected:?}");
+    // Wider than a leg: no correction.
+    let pole = Shape::Circle {
+        centre: truth,
+        radius: 0.2,
+    };
+    let out = cluster_scan(&rplidar_scan(&[pole]), &shin).unwrap();
+    assert_eq!(
+        out.clusters[0].centroid_in_lidar,
+        out.objects[0].centroid_in_lidar
+    );
+}
+
+#[test]
+fn a_leg_radius_wider_than_half_a_leg_cluster_is_an_error_naming_the_field() {
+    let params = ClusterParams {
+        leg_radius_m: 0.2,
+        ..ClusterParams::default()
+    };
+    let err = LaserClusterer::new(params).unwrap_err().to_string();
+    assert!(err.contains("leg_radius_m") && err.contains("0.2"), "{err}");
+    for params in [
+        ClusterParams {
+            far_min_points: 0,
+            ..ClusterParams::default()
+        },
+        ClusterParams {
+            far_range_m: f64::NAN,
+            ..ClusterParams::default()
+        },
+    ] {
+        let err = LaserClusterer::new(params).unwrap_err().to_string();
+        assert!(err.contains("far_"), "{err}");
     }
 }

@@ -50,6 +50,8 @@ pub enum ConfigError {
 pub struct RobotConfig {
     /// Sensor mounting.
     pub mounting: MountingConfig,
+    /// What the LIDAR sees of people.
+    pub lidar: LidarConfig,
     /// Motion limits.
     pub limits: LimitsConfig,
     /// Following behaviour.
@@ -83,6 +85,33 @@ impl Default for MountingConfig {
             camera_in_lidar_m: [0.05, 0.0, 0.7],
             camera_pitch_down_rad: 0.0,
             body_centre_above_lidar_m: 0.575,
+        }
+    }
+}
+
+/// `[lidar]`: how people look in a scan.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct LidarConfig {
+    /// Radius of a leg at the scan height (m); 0 takes the mean of a leg's returns as its
+    /// centre.
+    pub leg_radius_m: f64,
+    /// The fewest returns a cluster must have to be kept.
+    pub min_points: usize,
+    /// Beyond this range (m) a cluster needs only `far_min_points` returns.
+    pub far_range_m: f64,
+    /// The fewest returns kept from a cluster beyond `far_range_m`.
+    pub far_min_points: usize,
+}
+
+impl Default for LidarConfig {
+    fn default() -> Self {
+        let c = FollowerParams::default().tracker.cluster;
+        Self {
+            leg_radius_m: c.leg_radius_m,
+            min_points: c.min_points,
+            far_range_m: c.far_range_m,
+            far_min_points: c.far_min_points,
         }
     }
 }
@@ -182,6 +211,9 @@ pub struct PathConfig {
     pub loess_neighbours: usize,
     /// Arc-length spacing of the spline's waypoints (m).
     pub waypoint_spacing_m: f64,
+    /// Longest wait (s) for a leader seen again after a hidden stretch to show the heading
+    /// they walk on with, before the bridge across the stretch is laid without it.
+    pub bridge_heading_wait_s: f64,
 }
 
 impl Default for PathConfig {
@@ -191,6 +223,7 @@ impl Default for PathConfig {
             recorder_min_distance_m: p.recorder.min_distance,
             loess_neighbours: p.loess.neighbours,
             waypoint_spacing_m: p.resampler.spacing,
+            bridge_heading_wait_s: FollowerParams::default().path_bridge_heading_wait_s,
         }
     }
 }
@@ -281,6 +314,30 @@ impl RobotConfig {
             Isometry3::forward_camera(m.camera_in_lidar_m, m.camera_pitch_down_rad);
         params.mounting.body_centre_above_lidar_m = m.body_centre_above_lidar_m;
 
+        let leg_radius_m = self.lidar.leg_radius_m;
+        let max_leg_radius_m = 0.5 * params.tracker.cluster.max_leg_width_m;
+        if !(leg_radius_m.is_finite() && (0.0..=max_leg_radius_m).contains(&leg_radius_m)) {
+            return Err(bad(
+                "lidar.leg_radius_m",
+                leg_radius_m.to_string(),
+                "must be in [0, 0.15] (half the widest leg cluster)",
+            ));
+        }
+        params.tracker.cluster.leg_radius_m = leg_radius_m;
+        if self.lidar.min_points == 0 {
+            return Err(bad("lidar.min_points", "0".into(), "must be at least 1"));
+        }
+        params.tracker.cluster.min_points = self.lidar.min_points;
+        if self.lidar.far_min_points == 0 {
+            return Err(bad(
+                "lidar.far_min_points",
+                "0".into(),
+                "must be at least 1",
+            ));
+        }
+        params.tracker.cluster.far_min_points = self.lidar.far_min_points;
+        params.tracker.cluster.far_range_m = positive("lidar.far_range_m", self.lidar.far_range_m)?;
+
         let l = &self.limits;
         let limits = &mut params.control.limits;
         limits.v_max = positive("limits.max_speed_m_s", l.max_speed_m_s)?;
@@ -359,6 +416,8 @@ impl RobotConfig {
         }
         params.path.loess.neighbours = p.loess_neighbours;
         params.path.resampler.spacing = positive("path.waypoint_spacing_m", p.waypoint_spacing_m)?;
+        params.path_bridge_heading_wait_s =
+            positive("path.bridge_heading_wait_s", p.bridge_heading_wait_s)?;
 
         let fl = &self.filter;
         params.tracker.filter.method = match fl.method.as_str() {
@@ -464,6 +523,27 @@ mod tests {
             cfg.to_params("robot.toml").unwrap().embedder_input_px,
             (96, 160)
         );
+        let cfg =
+            RobotConfig::from_toml_str("[lidar]\nleg_radius_m = 0.2\n", "robot.toml").unwrap();
+        let err = cfg.to_params("robot.toml").unwrap_err().to_string();
+        assert!(
+            err.contains("lidar.leg_radius_m") && err.contains("0.2"),
+            "{err}"
+        );
+        let cfg =
+            RobotConfig::from_toml_str("[lidar]\nleg_radius_m = 0.06\n", "robot.toml").unwrap();
+        assert_eq!(
+            cfg.to_params("robot.toml")
+                .unwrap()
+                .tracker
+                .cluster
+                .leg_radius_m,
+            0.06
+        );
+        let cfg = RobotConfig::from_toml_str("[path]\nbridge_heading_wait_s = 0\n", "robot.toml")
+            .unwrap();
+        let err = cfg.to_params("robot.toml").unwrap_err().to_string();
+        assert!(err.contains("path.bridge_heading_wait_s"), "{err}");
         let cfg =
             RobotConfig::from_toml_str("[mounting]\ncamera_pitch_down_rad = nan\n", "robot.toml")
                 .unwrap();
