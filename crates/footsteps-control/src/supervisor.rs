@@ -13,8 +13,9 @@
 //!    No scan for `scan_timeout_s` → a planned stop ([`MotionState::Blocked`]); before
 //!    the first scan the robot waits in [`MotionState::Idle`].
 //! 4. **Following distance** (follow mode; `hidden_follow_distance_m` while the leader is
-//!    hidden or lost) or **end of path** (repeat mode) → a planned stop
-//!    ([`MotionState::Holding`] / [`MotionState::Arrived`]).
+//!    hidden or lost; from a standing leader rather than from the path's end, which lags
+//!    them, when [`ControlInput::leader_standing_at`] is given) or **end of path** (repeat
+//!    mode) → a planned stop ([`MotionState::Holding`] / [`MotionState::Arrived`]).
 //!
 //! The alarm is independent of the motion: in follow mode it is on while the leader is
 //! lost, out of sight for `alarm_hidden_s` or longer (the paper's leader is to wait when
@@ -271,6 +272,11 @@ pub struct ControlInput<'a, P: FrenetPath + ?Sized> {
     /// Where the leader was last seen, in the world frame: a robot at rest turns on the
     /// spot to face it while the leader is [`LeaderStatus::Lost`].
     pub look_at: Option<Point2>,
+    /// Where the tracked leader stands still, in the world frame. The path ends short of
+    /// a standing leader by its smoothing latency (up to ~0.7 m); the robot closes in by
+    /// as much of that as lies along the path's end heading, so that it rests
+    /// `follow_distance_m` from the leader rather than from the path's end.
+    pub leader_standing_at: Option<Point2>,
 }
 
 impl<'a, P: FrenetPath + ?Sized> ControlInput<'a, P> {
@@ -284,6 +290,7 @@ impl<'a, P: FrenetPath + ?Sized> ControlInput<'a, P> {
             estimator: EstimatorStatus::Ok,
             scan_in_robot: None,
             look_at: None,
+            leader_standing_at: None,
         }
     }
 
@@ -696,7 +703,11 @@ impl Supervisor {
 
         // 4. Where the robot must be at rest, and how fast it may go.
         let end_stop = if following && seen {
-            length - p.speed.follow_distance_m
+            let beyond_end_m = input.leader_standing_at.map_or(0.0, |leader| {
+                let end = path.pose_at(length);
+                (leader - end.position()).dot(Point2::from_angle(end.theta))
+            });
+            length - (p.speed.follow_distance_m - beyond_end_m.max(0.0)).max(0.0)
         } else if following {
             length - p.hidden_follow_distance_m.min(p.speed.follow_distance_m)
         } else {

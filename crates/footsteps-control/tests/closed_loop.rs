@@ -615,3 +615,41 @@ fn a_hidden_leader_is_approached_to_the_last_footstep_and_an_obstacle_there_stop
     assert_eq!(state, MotionState::Blocked);
     assert!(gap > 0.6 + 0.3, "hidden: {gap} m behind");
 }
+
+/// The path ends short of a standing leader by its smoothing latency: the robot rests
+/// `follow_distance_m` from the leader, measured along the path's end heading, and never
+/// drives past the path's end to get there.
+#[test]
+fn a_standing_leader_beyond_the_path_end_is_followed_at_the_following_distance() {
+    let (full, params) = straight_without_scan_timeout();
+    let path = Prefix {
+        full: &full,
+        length: 5.0,
+    };
+    let gap_after = |standing_at: Option<Point2>| {
+        let mut run = Loop::new(params, DriveMode::Follow, Pose2::IDENTITY);
+        for _ in 0..(15.0 / DT) as usize {
+            let mut input = run.input(Some(&path));
+            input.leader_standing_at = standing_at;
+            run.step_input(&input);
+        }
+        assert_eq!(run.sup.state(), MotionState::Holding, "{standing_at:?}");
+        5.0 - run.sup.report().frenet.unwrap().s
+    };
+    for (leader, expected_gap) in [
+        (None, 1.5),
+        (Some(Point2::new(5.6, 0.0)), 0.9),
+        // Off to the side: only the part along the end heading counts.
+        (Some(Point2::new(5.4, 0.5)), 1.1),
+        // Farther than the following distance: up to the path's end, no farther.
+        (Some(Point2::new(8.0, 0.0)), 0.0),
+        // Behind the path's end: the path's end counts.
+        (Some(Point2::new(4.5, 0.0)), 1.5),
+    ] {
+        let gap = gap_after(leader);
+        assert!(
+            (gap - expected_gap).abs() < 0.06,
+            "{leader:?}: {gap} m behind the path's end, expected {expected_gap}"
+        );
+    }
+}

@@ -275,6 +275,10 @@ impl Follower {
         input.leader = leader_status;
         input.estimator = estimator_status;
         input.look_at = self.last_leader_in_world.map(|e| e.position);
+        input.leader_standing_at = self
+            .last_leader_in_world
+            .filter(|e| e.speed() < self.params.path_standing_speed_m_s)
+            .map(|e| e.position);
         if self.have_scan {
             input = input.with_scan(&self.scan_in_robot);
         }
