@@ -187,7 +187,7 @@ fn a_leader_mid_stride_beside_a_companion_is_one_pair() {
         circle(1.75, 0.57),
         circle(1.67, 0.38),
     ];
-    let out = run(&bag_scan(&shapes));
+    let out = run(&rplidar_scan(&shapes));
     assert_eq!(out.clusters.len(), 4, "{:?}", out.clusters);
     let pairs: Vec<_> = out
         .objects

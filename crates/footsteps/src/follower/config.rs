@@ -6,6 +6,7 @@
 
 use super::params::{FollowerParams, Recognition};
 use footsteps_core::{Isometry3, Pose2};
+use footsteps_estimation::cluster::ClusterError;
 use footsteps_estimation::filter::FilterMethod;
 use serde::Deserialize;
 use std::path::Path;
@@ -314,29 +315,26 @@ impl RobotConfig {
             Isometry3::forward_camera(m.camera_in_lidar_m, m.camera_pitch_down_rad);
         params.mounting.body_centre_above_lidar_m = m.body_centre_above_lidar_m;
 
-        let leg_radius_m = self.lidar.leg_radius_m;
-        let max_leg_radius_m = 0.5 * params.tracker.cluster.max_leg_width_m;
-        if !(leg_radius_m.is_finite() && (0.0..=max_leg_radius_m).contains(&leg_radius_m)) {
-            return Err(bad(
-                "lidar.leg_radius_m",
-                leg_radius_m.to_string(),
-                "must be in [0, 0.15] (half the widest leg cluster)",
-            ));
+        let cluster = &mut params.tracker.cluster;
+        cluster.leg_radius_m = self.lidar.leg_radius_m;
+        cluster.min_points = self.lidar.min_points;
+        cluster.far_range_m = self.lidar.far_range_m;
+        cluster.far_min_points = self.lidar.far_min_points;
+        // The clustering checks its own parameters; only `[lidar]` sets any of them.
+        match cluster.validate() {
+            Ok(()) => {}
+            Err(ClusterError::InvalidParameter {
+                field,
+                value,
+                reason,
+            }) => return Err(bad(&format!("lidar.{field}"), value.to_string(), reason)),
+            Err(other) => {
+                return Err(ConfigError::Parse {
+                    file: file.to_string(),
+                    message: format!("[lidar]: {other}"),
+                });
+            }
         }
-        params.tracker.cluster.leg_radius_m = leg_radius_m;
-        if self.lidar.min_points == 0 {
-            return Err(bad("lidar.min_points", "0".into(), "must be at least 1"));
-        }
-        params.tracker.cluster.min_points = self.lidar.min_points;
-        if self.lidar.far_min_points == 0 {
-            return Err(bad(
-                "lidar.far_min_points",
-                "0".into(),
-                "must be at least 1",
-            ));
-        }
-        params.tracker.cluster.far_min_points = self.lidar.far_min_points;
-        params.tracker.cluster.far_range_m = positive("lidar.far_range_m", self.lidar.far_range_m)?;
 
         let l = &self.limits;
         let limits = &mut params.control.limits;
@@ -540,6 +538,13 @@ mod tests {
                 .leg_radius_m,
             0.06
         );
+        for bad_lidar in ["min_points = 0", "far_min_points = 0", "far_range_m = -1"] {
+            let cfg = RobotConfig::from_toml_str(&format!("[lidar]\n{bad_lidar}\n"), "robot.toml")
+                .unwrap();
+            let err = cfg.to_params("robot.toml").unwrap_err().to_string();
+            let key = bad_lidar.split(' ').next().unwrap();
+            assert!(err.contains(&format!("lidar.{key}")), "{err}");
+        }
         let cfg = RobotConfig::from_toml_str("[path]\nbridge_heading_wait_s = 0\n", "robot.toml")
             .unwrap();
         let err = cfg.to_params("robot.toml").unwrap_err().to_string();
