@@ -2,7 +2,7 @@
 //! (issue 6). Each run asserts the following error against the leader's true footsteps,
 //! the absence of collisions and of identity switches to a pedestrian.
 
-use footsteps::run::{RunOptions, RunReport, build_identifier, run_pipeline};
+use footsteps::run::{PipelineRun, RunOptions, RunReport, build_identifier, run_pipeline};
 use footsteps_sim::Scenario;
 use std::path::{Path, PathBuf};
 
@@ -11,11 +11,15 @@ fn repo() -> PathBuf {
 }
 
 fn run(scenario: &str, seed: u64, cnn: bool) -> RunReport {
+    run_keeping_traces(scenario, seed, cnn, false).report
+}
+
+fn run_keeping_traces(scenario: &str, seed: u64, cnn: bool, keep_traces: bool) -> PipelineRun {
     let scenario =
         Scenario::load(&repo().join("scenarios").join(scenario)).expect("scenario loads");
     let options = RunOptions {
         seed,
-        keep_traces: false,
+        keep_traces,
         ..RunOptions::default()
     };
     let identifier = cnn.then(|| {
@@ -29,9 +33,7 @@ fn run(scenario: &str, seed: u64, cnn: bool) -> RunReport {
         )
         .expect("CNN recogniser")
     });
-    run_pipeline(&scenario, &options, identifier, |_| {})
-        .expect("run")
-        .report
+    run_pipeline(&scenario, &options, identifier, |_| {}).expect("run")
 }
 
 fn check(report: &RunReport, p95_m: f64, max_m: f64) {
@@ -158,4 +160,31 @@ fn a_leader_turning_out_of_sight_in_the_lab_is_followed_within_the_bars() {
         // Lost twice at most, briefly: no wait for each other that never ends.
         assert!(report.fusion_seconds["lost"] < 8.0, "{report:#?}");
     }
+}
+
+#[test]
+fn a_leader_running_far_ahead_stays_tracked_by_the_lidar() {
+    // 9–12 m ahead a 12 cm leg spans fewer than three beams of 0.3°: with three returns
+    // needed everywhere the leader was dropped on many of those scans, the track coasted
+    // 2–3 s per run and seeds 5 and 12 left the bars (p95 0.100 and 0.127 m).
+    for seed in [5, 12] {
+        let report = run("f_too_fast.toml", seed, false);
+        check(&report, 0.05, 0.10);
+        assert!(report.expected.iter().all(|e| e.met), "{report:#?}");
+        assert!(report.fusion_seconds["coasting"] < 0.5, "{report:#?}");
+    }
+}
+
+#[test]
+fn the_robot_rests_the_following_distance_from_a_standing_leader() {
+    // The path ends short of a standing leader by its smoothing latency (0.8 m here); the
+    // robot keeps its 1.5 m from the leader, not from the path's end (it rested 2.3 m away).
+    let run = run_keeping_traces("hallway.toml", 1, false, true);
+    check(&run.report, 0.10, 0.20);
+    let (robot, leader) = (run.traces.robot.last(), run.traces.leader.last());
+    let gap = robot.unwrap().distance(*leader.unwrap());
+    assert!(
+        (1.4..1.7).contains(&gap),
+        "the robot rests {gap} m from the leader"
+    );
 }
