@@ -181,7 +181,9 @@ fn attack() {
     eprintln!("player report: {report}");
     assert!(report["nonzero_commands"].as_u64() > Some(100), "{report}");
     assert!(
-        report["following_error"]["max_m"].as_f64() < Some(0.25),
+        report["following_error"]["max_m"]
+            .as_f64()
+            .is_some_and(|m| m < 0.25),
         "{report}"
     );
     assert_eq!(report["moved_along_path"], true, "{report}");

@@ -43,13 +43,13 @@ fn check(report: &RunReport, p95_m: f64, max_m: f64) {
         "the robot never moved: {context}"
     );
     assert!(
-        report.error_p95_m <= p95_m,
-        "p95 {} > {p95_m}: {context}",
+        report.error_p95_m.is_some_and(|e| e <= p95_m),
+        "p95 {:?} > {p95_m}: {context}",
         report.error_p95_m
     );
     assert!(
-        report.error_max_m <= max_m,
-        "max {} > {max_m}: {context}",
+        report.error_max_m.is_some_and(|e| e <= max_m),
+        "max {:?} > {max_m}: {context}",
         report.error_max_m
     );
     assert_eq!(report.collisions, 0, "{context}");
@@ -98,7 +98,10 @@ fn right_turn_keeps_the_leader_through_the_blind_spot() {
 fn same_seed_gives_the_same_run() {
     let a = run("hallway.toml", 7, false);
     let b = run("hallway.toml", 7, false);
-    assert_eq!(a.error_rms_m.to_bits(), b.error_rms_m.to_bits());
+    assert_eq!(
+        a.error_rms_m.map(f64::to_bits),
+        b.error_rms_m.map(f64::to_bits)
+    );
     assert_eq!(a.path_length_m.to_bits(), b.path_length_m.to_bits());
     assert_eq!(a.fusion_seconds, b.fusion_seconds);
 }

@@ -578,7 +578,7 @@ fn score(
         nonzero_commands,
         last_command: [command.v, command.omega],
         collisions,
-        moved_along_path: travelled_m > 1.0 && following_error.max_m < 1.0,
+        moved_along_path: travelled_m > 1.0 && following_error.max_m.is_some_and(|m| m < 1.0),
     }
 }
 

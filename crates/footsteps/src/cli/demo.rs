@@ -4,6 +4,7 @@
 
 use anyhow::Context;
 use footsteps::record::{RunRecorder, check_output, sim_frames};
+use footsteps::report::error_stats::metres_or_dash;
 use footsteps::run::{
     PipelineRun, RunOptions, Traces, build_identifier_on, run_pipeline, run_pipeline_observed,
 };
@@ -215,10 +216,17 @@ fn print_report(run: &PipelineRun, cnn: bool) {
         r.seed,
         if cnn { "CNN + KNN" } else { "geometric" }
     );
-    println!(
-        "following     error vs the leader's footsteps: RMS {:.3} m, p95 {:.3} m, max {:.3} m ({} samples)",
-        r.error_rms_m, r.error_p95_m, r.error_max_m, r.error_samples
-    );
+    if r.error_samples == 0 {
+        println!("following     not scored: the robot never moved, so it followed nothing");
+    } else {
+        println!(
+            "following     error vs the leader's footsteps: RMS {}, p95 {}, max {} ({} samples)",
+            metres_or_dash(r.error_rms_m),
+            metres_or_dash(r.error_p95_m),
+            metres_or_dash(r.error_max_m),
+            r.error_samples
+        );
+    }
     println!(
         "leader        estimate RMS {:.3} m vs truth, {} identity switches",
         r.identity.leader_error_rms_m, r.identity_switches

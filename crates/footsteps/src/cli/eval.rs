@@ -15,8 +15,8 @@ use std::path::PathBuf;
 pub struct EvalArgs {
     /// Scenario files (default: every `scenarios/*.toml`).
     pub scenarios: Vec<PathBuf>,
-    /// Seeds per scenario (1, 2, … N).
-    #[arg(long, default_value_t = 20)]
+    /// Seeds per scenario (1, 2, … N; at least 1).
+    #[arg(long, default_value_t = 20, value_parser = clap::value_parser!(u64).range(1..))]
     pub seeds: u64,
     /// Tell people apart by geometry only, without the CNN (much faster).
     #[arg(long)]
@@ -33,8 +33,8 @@ pub struct EvalArgs {
     /// Print the report as one JSON object on stdout.
     #[arg(long)]
     pub json: bool,
-    /// Instead of the shipped scenarios, run N random worlds (one run each).
-    #[arg(long, value_name = "N")]
+    /// Instead of the shipped scenarios, run N random worlds (one run each; at least 1).
+    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u64).range(1..))]
     pub random: Option<u64>,
     /// With `--random`: the first world's seed; the worlds are S, S+1, … S+N−1.
     #[arg(long, default_value_t = 1, requires = "random")]
@@ -57,12 +57,15 @@ pub struct ScenarioSummary {
     pub scenario: String,
     /// Runs.
     pub runs: usize,
-    /// Largest per-run RMS following error (m).
-    pub error_rms_m: f64,
-    /// Largest per-run 95th percentile (m).
-    pub error_p95_m: f64,
-    /// Largest per-run maximum (m).
-    pub error_max_m: f64,
+    /// Largest per-run RMS following error (m) of the runs in which the robot moved;
+    /// `None` when it moved in none.
+    pub error_rms_m: Option<f64>,
+    /// Largest per-run 95th percentile (m), as `error_rms_m`.
+    pub error_p95_m: Option<f64>,
+    /// Largest per-run maximum (m), as `error_rms_m`.
+    pub error_max_m: Option<f64>,
+    /// Runs in which the robot never moved: they followed nothing and have no error.
+    pub runs_not_moved: usize,
     /// Identity switches, all runs.
     pub identity_switches: usize,
     /// Collisions, all runs.
@@ -240,12 +243,19 @@ pub fn shipped_scenarios() -> anyhow::Result<Vec<PathBuf>> {
 /// One scenario's summary over its runs.
 pub fn summarise(name: &str, runs: &[RunReport]) -> ScenarioSummary {
     let max = |f: fn(&RunReport) -> f64| runs.iter().map(f).fold(0.0, f64::max);
+    // A NaN statistic wins, so a broken run cannot hide behind a good one.
+    let worst = |f: fn(&RunReport) -> Option<f64>| {
+        runs.iter()
+            .filter_map(f)
+            .reduce(|a, b| if a.is_nan() || a >= b { a } else { b })
+    };
     ScenarioSummary {
         scenario: name.to_string(),
         runs: runs.len(),
-        error_rms_m: max(|r| r.error_rms_m),
-        error_p95_m: max(|r| r.error_p95_m),
-        error_max_m: max(|r| r.error_max_m),
+        error_rms_m: worst(|r| r.error_rms_m),
+        error_p95_m: worst(|r| r.error_p95_m),
+        error_max_m: worst(|r| r.error_max_m),
+        runs_not_moved: runs.iter().filter(|r| r.error_samples == 0).count(),
         identity_switches: runs.iter().map(|r| r.identity_switches).sum(),
         collisions: runs.iter().map(|r| r.collisions).sum(),
         min_clearance_m: runs
@@ -300,12 +310,17 @@ pub fn summary_table(s: &mut String, rows: &[ScenarioSummary]) {
     for r in rows {
         let _ = writeln!(
             s,
-            "| {} | {} | {:.3} | {:.3} | {:.3} | {} | {:.1} | {} / {} | {:.2} | {} | {} | {} | {:.1} | {:.2} / {:.2} | {:.2} | {}/{} | {}/{} |",
+            "| {} | {}{} | {} | {} | {} | {} | {:.1} | {} / {} | {:.2} | {} | {} | {} | {:.1} | {:.2} / {:.2} | {:.2} | {}/{} | {}/{} |",
             r.scenario,
             r.runs,
-            r.error_rms_m,
-            r.error_p95_m,
-            r.error_max_m,
+            if r.runs_not_moved > 0 {
+                format!(" ({} never moved)", r.runs_not_moved)
+            } else {
+                String::new()
+            },
+            number_or_dash(r.error_rms_m),
+            number_or_dash(r.error_p95_m),
+            number_or_dash(r.error_max_m),
             r.identity_switches,
             r.wrong_target_s,
             r.collisions_robot_moving,
@@ -324,4 +339,9 @@ pub fn summary_table(s: &mut String, rows: &[ScenarioSummary]) {
             r.expectations
         );
     }
+}
+
+/// A table cell in metres to three decimals, `–` where nothing was measured.
+fn number_or_dash(value: Option<f64>) -> String {
+    value.map_or_else(|| "–".to_string(), |v| format!("{v:.3}"))
 }

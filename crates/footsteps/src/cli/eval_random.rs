@@ -6,6 +6,7 @@ use super::demo::{load_params, progress_bar, repo_root};
 use super::eval::{EvalArgs, ScenarioSummary, run_one, summarise, summary_table};
 use super::parallel;
 use anyhow::Context;
+use footsteps::report::error_stats::metres_or_dash;
 use footsteps::run::RunReport;
 use footsteps_sim::AppearanceBank;
 use footsteps_sim::random_world::{self, PersonBehaviour};
@@ -109,7 +110,8 @@ pub fn classify(r: &RunReport) -> Vec<FailureClass> {
     if r.wrong_target_s > WRONG_TARGET_FRACTION * r.tracking_s.max(1e-9) {
         out.push(FailureClass::WrongTarget);
     }
-    if r.error_p95_m > P95_BAR_M || r.error_max_m > MAX_BAR_M {
+    let over = |e: Option<f64>, bar_m: f64| e.is_some_and(|e| e.is_nan() || e > bar_m);
+    if over(r.error_p95_m, P95_BAR_M) || over(r.error_max_m, MAX_BAR_M) {
         out.push(FailureClass::FollowingError);
     }
     if r.error_samples == 0 {
@@ -365,13 +367,13 @@ fn to_markdown(e: &RandomEvaluation) -> String {
             let classes: Vec<&str> = r.classes.iter().map(|c| c.name()).collect();
             let _ = writeln!(
                 s,
-                "| {} | {} | {} | {} | {:.3} / {:.3} | {} |",
+                "| {} | {} | {} | {} | {} / {} | {} |",
                 r.seed,
                 r.template,
                 people.join(" "),
                 classes.join(" "),
-                r.report.error_p95_m,
-                r.report.error_max_m,
+                metres_or_dash(r.report.error_p95_m),
+                metres_or_dash(r.report.error_max_m),
                 r.scenario_file.as_deref().unwrap_or("")
             );
         }

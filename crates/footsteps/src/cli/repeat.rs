@@ -83,12 +83,13 @@ pub struct RepeatSummary {
 /// How the teaching run (the pipeline following the leader) went.
 #[derive(Debug, Clone, Serialize)]
 pub struct TeachSummary {
-    /// RMS distance from the robot to the leader's true footsteps while teaching (m).
-    pub error_rms_m: f64,
+    /// RMS distance from the robot to the leader's true footsteps while teaching (m);
+    /// `None` when the robot never moved.
+    pub error_rms_m: Option<f64>,
     /// 95th percentile of that distance (m).
-    pub error_p95_m: f64,
+    pub error_p95_m: Option<f64>,
     /// Maximum of that distance (m).
-    pub error_max_m: f64,
+    pub error_max_m: Option<f64>,
     /// Switches of the leader estimate to a pedestrian.
     pub identity_switches: usize,
     /// Collisions while teaching.

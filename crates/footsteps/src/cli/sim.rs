@@ -9,7 +9,9 @@ use anyhow::{Context, bail};
 use footsteps::drivers::{GroundTruthDriver, GroundTruthDriverParams};
 use footsteps::follower::{Follower, FollowerOutput};
 use footsteps::record::{RunRecorder, check_output, sim_frames};
-use footsteps::report::error_stats::{ErrorStats, distance_to_polyline};
+use footsteps::report::error_stats::{
+    ErrorStats, ROBOT_MOVED_M, distance_to_polyline, metres_or_dash,
+};
 use footsteps::run::{PipelineObserver, PipelineRun, RunOptions, RunReport, run_pipeline_observed};
 use footsteps_core::{LaserScan, Message, Point2, Pose2, Twist};
 use footsteps_io::mcap_log::RecorderConfig;
@@ -126,9 +128,9 @@ pub struct RunSummary {
 struct JsonReport<'a> {
     #[serde(flatten)]
     summary: &'a RunSummary,
-    error_rms_m: f64,
-    error_p95_m: f64,
-    error_max_m: f64,
+    error_rms_m: Option<f64>,
+    error_p95_m: Option<f64>,
+    error_max_m: Option<f64>,
     error_samples: usize,
 }
 
@@ -166,10 +168,17 @@ pub fn run(args: SimArgs) -> anyhow::Result<()> {
         .collect();
     println!("messages      {}", counts.join(", "));
     println!("collisions    {}", summary.collisions);
-    println!(
-        "follow error  rms {:.3} m, p95 {:.3} m, max {:.3} m ({} samples)",
-        e.rms_m, e.p95_m, e.max_m, e.samples
-    );
+    if e.samples == 0 {
+        println!("follow error  not scored: the robot never moved, so it followed nothing");
+    } else {
+        println!(
+            "follow error  rms {}, p95 {}, max {} ({} samples)",
+            metres_or_dash(e.rms_m),
+            metres_or_dash(e.p95_m),
+            metres_or_dash(e.max_m),
+            e.samples
+        );
+    }
     println!("final gap     {:.2} m", summary.final_gap_m);
     if let Some(r) = &summary.pipeline {
         println!(
@@ -473,15 +482,21 @@ pub fn simulate(args: &SimArgs) -> anyhow::Result<RunSummary> {
         },
         None => {
             // Following error: distance from the robot to the leader's path once the
-            // leader walks. The robot first has to drive to where the leader stood for
-            // the bootstrap.
-            let footsteps: Vec<Point2> = std::iter::once(scenario.robot.start.position())
+            // leader walks and the robot has moved (a robot that stands follows nothing,
+            // however close it stays to where the leader started). The robot first has
+            // to drive to where the leader stood for the bootstrap.
+            let start = scenario.robot.start.position();
+            let footsteps: Vec<Point2> = std::iter::once(start)
                 .chain(sink.leader_positions.iter().copied())
                 .collect();
             let bootstrap_end = scenario.leader.start_time_s + 1.0;
-            let mut hint = 0;
-            let errors: Vec<f64> = sink
+            let first_moved = sink
                 .robot_positions
+                .iter()
+                .position(|(_, p)| p.distance(start) > ROBOT_MOVED_M)
+                .unwrap_or(sink.robot_positions.len());
+            let mut hint = 0;
+            let errors: Vec<f64> = sink.robot_positions[first_moved..]
                 .iter()
                 .filter(|(t, _)| *t > bootstrap_end)
                 .map(|(_, p)| distance_to_polyline(*p, &footsteps, &mut hint))
@@ -646,7 +661,11 @@ mod tests {
         assert!(a.png.exists() && a.svg.exists());
         assert_eq!(a.messages["scans"], 240);
         assert_eq!(a.collisions, 0);
-        assert!(a.following_error.max_m < 0.2, "{:?}", a.following_error);
+        assert!(
+            a.following_error.max_m.is_some_and(|m| m < 0.2),
+            "{:?}",
+            a.following_error
+        );
         std::fs::remove_dir_all(&base).unwrap();
     }
 }

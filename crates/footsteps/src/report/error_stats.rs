@@ -8,6 +8,10 @@
 use footsteps_core::Point2;
 use serde::Serialize;
 
+/// How far (m) the robot must have gone from where it started before it counts as
+/// following: the following error is only defined from then on.
+pub const ROBOT_MOVED_M: f64 = 0.05;
+
 /// Distance from `point` to the polyline `footsteps` (∞ for an empty polyline).
 ///
 /// `hint` is the segment index found for the previous query; the search starts with a
@@ -73,37 +77,39 @@ fn squared_distance_to_segment(p: Point2, a: Point2, b: Point2) -> f64 {
     (p - (a + ab * t)).norm_squared()
 }
 
-/// Summary statistics of a sample of errors (m).
+/// Summary statistics of a sample of errors (m); `None` where there was no sample, so an
+/// unscored run can never read as a perfect one.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct ErrorStats {
     /// Number of samples.
     pub samples: usize,
     /// Root mean square (m).
-    pub rms_m: f64,
+    pub rms_m: Option<f64>,
     /// 95th percentile (nearest rank, m).
-    pub p95_m: f64,
+    pub p95_m: Option<f64>,
     /// Maximum (m).
-    pub max_m: f64,
+    pub max_m: Option<f64>,
 }
 
 impl ErrorStats {
-    /// Statistics of `errors`; all zero for an empty sample. Non-finite values are
-    /// counted as samples and make every statistic non-finite, so they cannot hide.
+    /// Statistics of `errors`; every statistic `None` for an empty sample. Non-finite
+    /// values are counted as samples and make every statistic non-finite, so they cannot
+    /// hide.
     pub fn from_errors(errors: &[f64]) -> Self {
         if errors.is_empty() {
             return Self {
                 samples: 0,
-                rms_m: 0.0,
-                p95_m: 0.0,
-                max_m: 0.0,
+                rms_m: None,
+                p95_m: None,
+                max_m: None,
             };
         }
         if errors.iter().any(|e| !e.is_finite()) {
             return Self {
                 samples: errors.len(),
-                rms_m: f64::NAN,
-                p95_m: f64::NAN,
-                max_m: f64::NAN,
+                rms_m: Some(f64::NAN),
+                p95_m: Some(f64::NAN),
+                max_m: Some(f64::NAN),
             };
         }
         let rms = (errors.iter().map(|e| e * e).sum::<f64>() / errors.len() as f64).sqrt();
@@ -112,11 +118,16 @@ impl ErrorStats {
         let rank = ((0.95 * sorted.len() as f64).ceil() as usize).clamp(1, sorted.len());
         Self {
             samples: errors.len(),
-            rms_m: rms,
-            p95_m: sorted[rank - 1],
-            max_m: sorted[sorted.len() - 1],
+            rms_m: Some(rms),
+            p95_m: Some(sorted[rank - 1]),
+            max_m: Some(sorted[sorted.len() - 1]),
         }
     }
+}
+
+/// A length for people: `0.123 m` to three decimals, or `–` where nothing was measured.
+pub fn metres_or_dash(value: Option<f64>) -> String {
+    value.map_or_else(|| "–".to_string(), |v| format!("{v:.3} m"))
 }
 
 #[cfg(test)]
@@ -186,10 +197,24 @@ mod tests {
         let errors: Vec<f64> = (1..=100).map(|i| i as f64 / 100.0).collect();
         let s = ErrorStats::from_errors(&errors);
         assert_eq!(s.samples, 100);
-        assert!((s.p95_m - 0.95).abs() < 1e-12);
-        assert!((s.max_m - 1.0).abs() < 1e-12);
+        assert!((s.p95_m.unwrap() - 0.95).abs() < 1e-12);
+        assert!((s.max_m.unwrap() - 1.0).abs() < 1e-12);
         let rms = (errors.iter().map(|e| e * e).sum::<f64>() / 100.0).sqrt();
-        assert!((s.rms_m - rms).abs() < 1e-12);
-        assert!(ErrorStats::from_errors(&[0.1, f64::NAN]).rms_m.is_nan());
+        assert!((s.rms_m.unwrap() - rms).abs() < 1e-12);
+        assert!(
+            ErrorStats::from_errors(&[0.1, f64::NAN])
+                .rms_m
+                .unwrap()
+                .is_nan()
+        );
+    }
+
+    #[test]
+    fn no_samples_is_no_score_not_a_perfect_one() {
+        let s = ErrorStats::from_errors(&[]);
+        assert_eq!((s.rms_m, s.p95_m, s.max_m), (None, None, None));
+        let json = serde_json::to_value(s).unwrap();
+        assert!(json["rms_m"].is_null(), "{json}");
+        assert_eq!(metres_or_dash(s.rms_m), "–");
     }
 }

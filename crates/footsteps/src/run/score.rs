@@ -2,7 +2,7 @@
 
 use super::{alarm_on, entered, pipeline_entered, progress};
 use crate::follower::{FollowerError, FollowerEvent, FollowerState};
-use crate::report::error_stats::{ErrorStats, distance_to_polyline};
+use crate::report::error_stats::{ErrorStats, ROBOT_MOVED_M, distance_to_polyline};
 use footsteps_control::MotionState;
 use footsteps_core::{Message, Point2, Timestamp, Twist};
 use footsteps_sim::{ExpectedEvent, ExpectedKind, GroundTruth, SimMap};
@@ -88,12 +88,13 @@ pub struct RunReport {
     pub simulated_s: f64,
     /// Wall-clock seconds.
     pub wall_s: f64,
-    /// RMS distance from the robot to the leader's footsteps once it moves (m).
-    pub error_rms_m: f64,
-    /// 95th percentile of that distance (m).
-    pub error_p95_m: f64,
-    /// Maximum of that distance (m).
-    pub error_max_m: f64,
+    /// RMS distance from the robot to the leader's footsteps once it moves (m); `None`
+    /// when it never moved, so followed nothing.
+    pub error_rms_m: Option<f64>,
+    /// 95th percentile of that distance (m); `None` when it never moved.
+    pub error_p95_m: Option<f64>,
+    /// Maximum of that distance (m); `None` when it never moved.
+    pub error_max_m: Option<f64>,
     /// Samples behind the error statistics.
     pub error_samples: usize,
     /// Leader-estimate identity score.
@@ -377,7 +378,9 @@ impl Scorer {
             self.leader_wait_s += dt;
         }
         self.robot_every_step.push(robot);
-        if !self.moving && (robot.distance(self.robot_start) > 0.05 || twist.v.abs() > 0.05) {
+        if !self.moving
+            && (robot.distance(self.robot_start) > ROBOT_MOVED_M || twist.v.abs() > 0.05)
+        {
             self.moving = true;
         }
         if self.moving {
