@@ -87,6 +87,99 @@ pub struct Traces {
     pub path: Vec<Point2>,
     /// (time s, following error m) once the robot moves.
     pub error_over_time: Vec<(f64, f64)>,
+    /// What the pipeline did when, in the order the follower reported it: the report's stops, alarms and
+    /// faults, and the fusion losing and re-acquiring the leader.
+    pub events: Vec<RunEvent>,
+}
+
+/// A kind of [`RunEvent`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash)]
+pub enum RunEventKind {
+    /// The supervisor stopped for an obstacle or a person (an entry into `Blocked`).
+    Stop,
+    /// The alarm switched on.
+    Alarm,
+    /// The pipeline entered its fault state.
+    Fault,
+    /// The fusion dropped the leader's track.
+    LeaderLost,
+    /// The fusion tracks the leader again after losing them.
+    LeaderReacquired,
+}
+
+impl RunEventKind {
+    /// Every kind, in legend order.
+    pub const ALL: [RunEventKind; 5] = [
+        RunEventKind::Stop,
+        RunEventKind::Alarm,
+        RunEventKind::Fault,
+        RunEventKind::LeaderLost,
+        RunEventKind::LeaderReacquired,
+    ];
+
+    /// What people call it, as figures label it.
+    pub fn name(self) -> &'static str {
+        match self {
+            RunEventKind::Stop => "stop",
+            RunEventKind::Alarm => "alarm",
+            RunEventKind::Fault => "fault",
+            RunEventKind::LeaderLost => "leader lost",
+            RunEventKind::LeaderReacquired => "leader re-acquired",
+        }
+    }
+}
+
+/// Something the pipeline did at a moment of the run.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RunEvent {
+    /// When (simulated time, s).
+    pub t_s: f64,
+    /// What.
+    pub kind: RunEventKind,
+}
+
+/// Turns the follower's events into the [`RunEvent`]s figures mark, with the same tests
+/// as the report's counts. Remembers whether the leader is lost, so that only a track
+/// that follows a loss counts as a re-acquisition (not the first one at the bootstrap).
+#[derive(Debug, Default)]
+struct EventMarks {
+    leader_lost: bool,
+}
+
+impl EventMarks {
+    fn mark(&mut self, event: &FollowerEvent) -> Option<RunEvent> {
+        let kind = if entered(event, MotionState::Blocked) {
+            RunEventKind::Stop
+        } else if alarm_on(event) {
+            RunEventKind::Alarm
+        } else if pipeline_entered(event, FollowerState::Fault) {
+            RunEventKind::Fault
+        } else if let FollowerEvent::Fusion { to, .. } = event {
+            if *to == FusionState::Lost && !self.leader_lost {
+                self.leader_lost = true;
+                RunEventKind::LeaderLost
+            } else if to.is_tracking() && self.leader_lost {
+                self.leader_lost = false;
+                RunEventKind::LeaderReacquired
+            } else {
+                return None;
+            }
+        } else {
+            return None;
+        };
+        Some(RunEvent {
+            t_s: event_stamp(event).as_secs_f64(),
+            kind,
+        })
+    }
+}
+
+/// When a follower event happened.
+fn event_stamp(event: &FollowerEvent) -> footsteps_core::Timestamp {
+    match event {
+        FollowerEvent::State { stamp, .. } | FollowerEvent::Fusion { stamp, .. } => *stamp,
+        FollowerEvent::Control(e) => e.stamp,
+    }
 }
 
 /// A finished run: the report and the traces.
@@ -152,6 +245,7 @@ pub fn run_pipeline_observed(
     let mut score = score::Scorer::new(start.robot.position(), sim.expected_events().to_vec());
     score.set_footprint_radius(scenario.robot.params.footprint.bounding_radius());
     let mut traces = Traces::default();
+    let mut marks = EventMarks::default();
     let mut command = Twist::ZERO;
     let duration = sim.duration_s().max(1e-9);
     let mut last_progress = 0.0;
@@ -194,6 +288,11 @@ pub fn run_pipeline_observed(
                     }
                     for event in &output.events {
                         score.event(event);
+                        if options.keep_traces
+                            && let Some(mark) = marks.mark(event)
+                        {
+                            traces.events.push(mark);
+                        }
                         if let FollowerEvent::Control(e) = event {
                             match e.kind {
                                 EventKind::AlarmOn => sim.set_alarm(true),
@@ -333,4 +432,101 @@ fn alarm_on(event: &FollowerEvent) -> bool {
 /// Whether an event is the pipeline entering `state`.
 fn pipeline_entered(event: &FollowerEvent, state: FollowerState) -> bool {
     matches!(event, FollowerEvent::State { to, .. } if *to == state)
+}
+
+#[cfg(test)]
+#[allow(clippy::unwrap_used)]
+mod tests {
+    use super::*;
+    use footsteps_core::Timestamp;
+
+    fn fusion(t_s: f64, from: FusionState, to: FusionState) -> FollowerEvent {
+        FollowerEvent::Fusion {
+            stamp: Timestamp::from_secs_f64(t_s),
+            from,
+            to,
+        }
+    }
+
+    #[test]
+    fn only_a_track_after_a_loss_is_a_reacquisition() {
+        use FusionState::{Bootstrap, Coasting, Fused, LidarOnly, Lost};
+        let mut marks = EventMarks::default();
+        let events = [
+            fusion(5.0, Bootstrap, Fused),
+            fusion(9.0, Fused, Coasting),
+            fusion(10.0, Coasting, Lost),
+            fusion(11.0, Lost, Bootstrap),
+            fusion(12.5, Bootstrap, LidarOnly),
+            fusion(13.0, LidarOnly, Fused),
+        ];
+        let marked: Vec<(f64, RunEventKind)> = events
+            .iter()
+            .filter_map(|e| marks.mark(e))
+            .map(|m| (m.t_s, m.kind))
+            .collect();
+        assert_eq!(
+            marked,
+            [
+                (10.0, RunEventKind::LeaderLost),
+                (12.5, RunEventKind::LeaderReacquired)
+            ]
+        );
+    }
+
+    #[test]
+    fn the_traces_mark_the_reports_stops_alarms_and_faults() {
+        let scenario = Scenario::load(
+            &std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+                .join("../../scenarios/d_obstacle.toml"),
+        )
+        .unwrap();
+        let options = RunOptions {
+            seed: 1,
+            ..RunOptions::default()
+        };
+        let run = run_pipeline(&scenario, &options, None, |_| {}).unwrap();
+        let count = |kind| run.traces.events.iter().filter(|e| e.kind == kind).count();
+        let r = &run.report;
+        assert!(r.stops > 0, "{r:#?}");
+        assert_eq!(count(RunEventKind::Stop), r.stops);
+        assert_eq!(count(RunEventKind::Alarm), r.alarms);
+        assert_eq!(count(RunEventKind::Fault), r.faults);
+        let door = r
+            .expected
+            .iter()
+            .find(|e| e.kind == "ObstacleBlocksPath")
+            .unwrap();
+        assert!(
+            run.traces
+                .events
+                .iter()
+                .any(|e| e.kind == RunEventKind::Stop
+                    && e.t_s >= door.from_s - 1.0
+                    && e.t_s <= door.to_s + 1.0)
+        );
+        assert!(
+            run.traces
+                .events
+                .iter()
+                .all(|e| (0.0..=r.simulated_s).contains(&e.t_s))
+        );
+        // The closed door hides the leader until it opens: lost, then found again.
+        let losses: Vec<RunEventKind> = run
+            .traces
+            .events
+            .iter()
+            .map(|e| e.kind)
+            .filter(|k| matches!(k, RunEventKind::LeaderLost | RunEventKind::LeaderReacquired))
+            .collect();
+        assert!(!losses.is_empty(), "{:?}", run.traces.events);
+        for pair in losses.chunks(2) {
+            assert_eq!(
+                pair,
+                [RunEventKind::LeaderLost, RunEventKind::LeaderReacquired],
+                "{:?}",
+                run.traces.events
+            );
+        }
+    }
 }
