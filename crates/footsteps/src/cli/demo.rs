@@ -2,15 +2,17 @@
 //! `--record FILE.mcap` also writes the run (sensors, the pipeline's outputs, the ground
 //! truth) as a ROS 2 MCAP recording.
 
+use super::figures;
 use anyhow::Context;
 use footsteps::record::{RunRecorder, check_output, sim_frames};
 use footsteps::run::{
-    PipelineRun, RunOptions, Traces, build_identifier_on, run_pipeline, run_pipeline_observed,
+    PipelineRun, RunEventKind, RunOptions, Traces, build_identifier_on, run_pipeline,
+    run_pipeline_observed,
 };
 use footsteps_core::Point2;
 use footsteps_io::mcap_log::RecorderConfig;
-use footsteps_io::plot::{Figure, Series, SeriesStyle};
-use footsteps_sim::{ObstacleShape, Scenario, SimMap};
+use footsteps_io::plot::{Axes, Figure, Series, SeriesStyle};
+use footsteps_sim::{Scenario, SimMap};
 use footsteps_vision::identify::LeaderIdentifier;
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
@@ -181,12 +183,12 @@ pub fn run(args: DemoArgs) -> anyhow::Result<()> {
             println!("recording     {}", path.display());
         }
     }
-    let figures = write_figures(&args.out, &scenario, Some(&scenario.map), &run)?;
+    let written = write_figures(&args.out, &scenario, Some(&scenario.map), &run)?;
     if args.json {
         println!("{}", serde_json::to_string_pretty(&run.report)?);
     } else {
         print_report(&run, cnn);
-        for f in figures {
+        for f in written {
             println!("figure        {}", f.display());
         }
     }
@@ -285,8 +287,9 @@ pub fn write_figures(
     run: &PipelineRun,
 ) -> anyhow::Result<Vec<PathBuf>> {
     std::fs::create_dir_all(out).with_context(|| format!("creating {}", out.display()))?;
-    let top = top_view(scenario, map, &run.traces, run.report.seed);
-    let error = error_figure(&run.traces);
+    let seed = run.report.seed;
+    let top = top_view(scenario, map, &run.traces, seed);
+    let error = error_figure(scenario, seed, &run.traces, run.report.simulated_s);
     let mut written = Vec::new();
     for (stem, fig) in [("top_view", &top), ("following_error", &error)] {
         let size = fig.size_for_width(1400);
@@ -301,72 +304,42 @@ pub fn write_figures(
     Ok(written)
 }
 
-/// Vertices of circles drawn as polygons in figures.
-const CIRCLE_VERTICES: usize = 24;
-
-/// The scenario's obstacles as polygons for figures (circles as 24-gons); shared by the
-/// `demo` and `sim` figures.
-pub fn obstacle_polygons(scenario: &Scenario) -> Vec<Vec<Point2>> {
-    scenario
-        .obstacles
-        .iter()
-        .map(|o| match &o.shape {
-            ObstacleShape::Polygon(points) => points.clone(),
-            ObstacleShape::Circle(c) => (0..CIRCLE_VERTICES)
-                .map(|k| {
-                    let angle = k as f64 * std::f64::consts::TAU / CIRCLE_VERTICES as f64;
-                    c.centre + Point2::from_angle(angle) * c.radius_m
-                })
-                .collect(),
-        })
-        .collect()
-}
-
 fn top_view(scenario: &Scenario, map: Option<&SimMap>, traces: &Traces, seed: u64) -> Figure {
     let mut fig = Figure {
-        title: format!(
-            "{} (seed {seed}): leader (red), measured (stars), clothoid path (green), robot (blue)",
-            scenario.name
-        ),
+        title: format!("{} (seed {seed}): top view", scenario.name),
         walls: map
             .map(|m| m.segments().iter().map(|s| [s.a, s.b]).collect())
             .unwrap_or_default(),
+        walls_label: "walls".into(),
         ..Default::default()
     };
-    fig.polygons.extend(obstacle_polygons(scenario));
-    for (name, points) in &traces.pedestrians {
-        fig.series.push(Series {
-            label: name.clone(),
-            color: (150, 150, 150),
-            style: SeriesStyle::Line,
-            size: 1,
-            points: points.clone(),
-        });
-    }
+    fig.areas.extend(figures::obstacle_area(scenario));
+    fig.series
+        .extend(figures::people_series(scenario, &traces.pedestrians));
     fig.series.push(Series {
-        label: "leader (truth)".into(),
-        color: (220, 40, 40),
+        label: figures::leader_label(scenario),
+        color: figures::LEADER,
         style: SeriesStyle::Line,
         size: 2,
         points: traces.leader.clone(),
     });
     fig.series.push(Series {
         label: "leader measured".into(),
-        color: (240, 140, 0),
+        color: figures::MEASURED,
         style: SeriesStyle::Stars,
         size: 3,
         points: traces.leader_measured.iter().step_by(2).copied().collect(),
     });
     fig.series.push(Series {
         label: "clothoid path".into(),
-        color: (20, 160, 60),
+        color: figures::PATH,
         style: SeriesStyle::Line,
         size: 2,
         points: traces.path.clone(),
     });
     fig.series.push(Series {
         label: "robot".into(),
-        color: (30, 80, 220),
+        color: figures::ROBOT,
         style: SeriesStyle::Line,
         size: 2,
         points: traces.robot.clone(),
@@ -374,37 +347,239 @@ fn top_view(scenario: &Scenario, map: Option<&SimMap>, traces: &Traces, seed: u6
     fig
 }
 
-fn error_figure(traces: &Traces) -> Figure {
-    // Plotted in the figure's plane: x = time (s), y = error scaled to decimetres so the
-    // curve is readable at equal aspect.
-    let points: Vec<Point2> = traces
+/// Colour of an event's marks on the time axis.
+fn event_colour(kind: RunEventKind) -> figures::Rgb {
+    match kind {
+        RunEventKind::Stop => (255, 127, 14),
+        RunEventKind::Alarm => (214, 39, 40),
+        RunEventKind::Fault => (140, 86, 75),
+        RunEventKind::LeaderLost => (148, 103, 189),
+        RunEventKind::LeaderReacquired => (44, 160, 44),
+    }
+}
+
+/// The following error over the whole run, in metres from zero to a little above its
+/// maximum, with the run's events marked where they happened.
+fn error_figure(scenario: &Scenario, seed: u64, traces: &Traces, simulated_s: f64) -> Figure {
+    let max_error_m = traces
         .error_over_time
         .iter()
-        .map(|&(t, e)| Point2::new(t, e * 100.0 / 10.0))
-        .collect();
-    let axis = vec![
-        Point2::new(points.first().map_or(0.0, |p| p.x), 0.0),
-        Point2::new(points.last().map_or(1.0, |p| p.x), 0.0),
-    ];
-    Figure {
-        title: "following error over time (x: s, y: dm)".into(),
-        walls: Vec::new(),
-        polygons: Vec::new(),
-        series: vec![
-            Series {
-                label: "zero".into(),
-                color: (120, 120, 120),
-                style: SeriesStyle::Line,
-                size: 1,
-                points: axis,
-            },
-            Series {
-                label: "error".into(),
-                color: (30, 80, 220),
-                style: SeriesStyle::Line,
+        .map(|&(_, e)| e)
+        .filter(|e| e.is_finite())
+        .fold(0.0, f64::max);
+    let top_m = if max_error_m > 0.0 {
+        1.1 * max_error_m
+    } else {
+        0.1
+    };
+    let end_s = traces
+        .error_over_time
+        .iter()
+        .map(|&(t, _)| t)
+        .chain(traces.events.iter().map(|e| e.t_s))
+        .filter(|t| t.is_finite())
+        .fold(simulated_s, f64::max)
+        .max(1.0);
+    let mut series = vec![Series {
+        label: "following error".into(),
+        color: figures::ROBOT,
+        style: SeriesStyle::Line,
+        size: 2,
+        points: traces
+            .error_over_time
+            .iter()
+            .map(|&(t, e)| Point2::new(t, e))
+            .collect(),
+    }];
+    for kind in RunEventKind::ALL {
+        let times: Vec<Point2> = traces
+            .events
+            .iter()
+            .filter(|e| e.kind == kind)
+            .map(|e| Point2::new(e.t_s, 0.0))
+            .collect();
+        if !times.is_empty() {
+            series.push(Series {
+                label: format!("{} ({})", kind.name(), times.len()),
+                color: event_colour(kind),
+                style: SeriesStyle::VerticalLines,
                 size: 2,
-                points,
-            },
-        ],
+                points: times,
+            });
+        }
+    }
+    Figure {
+        title: format!(
+            "{} (seed {seed}): following error (robot to the leader's footsteps) over time",
+            scenario.name
+        ),
+        axes: Axes {
+            x_label: "time (s)".into(),
+            y_label: "following error (m)".into(),
+            x_range: Some((0.0, end_s)),
+            y_range: Some((0.0, top_m)),
+            aspect: Some(0.3),
+        },
+        series,
+        ..Default::default()
+    }
+}
+
+#[cfg(test)]
+#[allow(clippy::unwrap_used)]
+mod tests {
+    use super::*;
+    use footsteps::run::RunEvent;
+    use footsteps_sim::PersonId;
+
+    fn scenario(file: &str) -> Scenario {
+        Scenario::load(&repo_root().join("scenarios").join(file)).unwrap()
+    }
+
+    fn svg_of(fig: &Figure, name: &str) -> String {
+        let dir = std::env::temp_dir().join(format!("footsteps-demo-fig-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let path = dir.join(format!("{name}.svg"));
+        fig.save_svg(&path, fig.size_for_width(1400)).unwrap();
+        // FOOTSTEPS_PLOT_DUMP=DIR keeps a PNG to look at.
+        if let Ok(dump) = std::env::var("FOOTSTEPS_PLOT_DUMP") {
+            fig.save_png(
+                &Path::new(&dump).join(format!("{name}.png")),
+                fig.size_for_width(1400),
+            )
+            .unwrap();
+        }
+        let svg = std::fs::read_to_string(&path).unwrap();
+        std::fs::remove_file(&path).unwrap();
+        svg
+    }
+
+    fn line(from: Point2, to: Point2) -> Vec<Point2> {
+        (0..=20)
+            .map(|i| from + (to - from) * (i as f64 / 20.0))
+            .collect()
+    }
+
+    fn traces() -> Traces {
+        let at = |kind, t_s| RunEvent { t_s, kind };
+        Traces {
+            robot: line(Point2::new(0.0, 0.0), Point2::new(24.0, 0.0)),
+            leader: line(Point2::new(1.0, 0.0), Point2::new(27.0, 0.0)),
+            pedestrians: [
+                (
+                    PersonId(1),
+                    line(Point2::new(20.0, -5.5), Point2::new(20.0, 5.5)),
+                ),
+                (
+                    PersonId(2),
+                    line(Point2::new(14.0, 1.5), Point2::new(14.0, 1.5)),
+                ),
+            ]
+            .into_iter()
+            .collect(),
+            leader_measured: line(Point2::new(1.0, 0.1), Point2::new(26.0, 0.1)),
+            leader_filtered: Vec::new(),
+            path: line(Point2::new(1.0, 0.0), Point2::new(25.0, 0.0)),
+            error_over_time: (60..300)
+                .map(|i| (i as f64 * 0.1, 0.05 + 0.3 * (i as f64 * 0.05).sin().abs()))
+                .collect(),
+            events: vec![
+                at(RunEventKind::Stop, 8.0),
+                at(RunEventKind::Alarm, 12.5),
+                at(RunEventKind::LeaderLost, 14.0),
+                at(RunEventKind::LeaderReacquired, 17.0),
+                at(RunEventKind::Stop, 21.0),
+            ],
+        }
+    }
+
+    #[test]
+    fn the_error_figure_is_in_seconds_and_metres_from_zero_with_the_events_marked() {
+        let traces = traces();
+        let fig = error_figure(&scenario("b_crossing.toml"), 12, &traces, 35.0);
+        assert_eq!(fig.axes.x_label, "time (s)");
+        assert_eq!(fig.axes.y_label, "following error (m)");
+        assert_eq!(fig.axes.x_range, Some((0.0, 35.0)));
+        let max_m = traces
+            .error_over_time
+            .iter()
+            .map(|e| e.1)
+            .fold(0.0, f64::max);
+        let (y0, y1) = fig.axes.y_range.unwrap();
+        assert_eq!(y0, 0.0);
+        assert!(
+            y1 > max_m && y1 <= 1.2 * max_m,
+            "{y1} for a maximum of {max_m}"
+        );
+        assert!(
+            fig.series
+                .iter()
+                .all(|s| s.points.iter().all(|p| p.y >= 0.0))
+        );
+        assert!(!fig.title.contains("dm"), "{}", fig.title);
+        let legend: Vec<String> = fig.legend().into_iter().map(|e| e.label).collect();
+        assert_eq!(
+            legend,
+            [
+                "following error",
+                "stop (2)",
+                "alarm (1)",
+                "leader lost (1)",
+                "leader re-acquired (1)"
+            ]
+        );
+        assert_eq!(
+            figures::shared_colours(&fig),
+            Vec::<(String, String)>::new()
+        );
+        let svg = svg_of(&fig, "following_error");
+        for text in [
+            "time (s)",
+            "following error (m)",
+            "stop (2)",
+            "leader lost (1)",
+        ] {
+            assert!(svg.contains(text), "{text} missing");
+        }
+        for kind in RunEventKind::ALL
+            .into_iter()
+            .filter(|k| *k != RunEventKind::Fault)
+        {
+            let (r, g, b) = event_colour(kind);
+            let stroke = format!("stroke=\"#{r:02X}{g:02X}{b:02X}\"");
+            // The legend sample and one line per event.
+            let n = traces.events.iter().filter(|e| e.kind == kind).count();
+            assert_eq!(svg.matches(&stroke).count(), n + 1, "{kind:?}");
+        }
+    }
+
+    #[test]
+    fn the_top_view_names_the_scenarios_people_and_gives_every_entry_its_own_colour() {
+        let mut s = scenario("b_crossing.toml");
+        s.obstacles = scenario("d_obstacle.toml").obstacles;
+        let fig = top_view(&s, Some(&s.map), &traces(), 12);
+        let legend: Vec<String> = fig.legend().into_iter().map(|e| e.label).collect();
+        assert_eq!(
+            legend,
+            [
+                "walls",
+                "obstacle door",
+                "crosser",
+                "bystander",
+                "leader (truth)",
+                "leader measured",
+                "clothoid path",
+                "robot"
+            ]
+        );
+        assert_eq!(
+            figures::shared_colours(&fig),
+            Vec::<(String, String)>::new()
+        );
+        let svg = svg_of(&fig, "top_view");
+        for text in ["crosser", "bystander", "obstacle door"] {
+            assert!(svg.contains(text), "{text} missing");
+        }
+        assert!(!svg.contains("person 1"));
     }
 }

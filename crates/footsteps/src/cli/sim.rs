@@ -4,7 +4,7 @@
 //! `Follower` in the loop (as `demo` does); `--record FILE.mcap` also writes the run as a
 //! ROS 2 MCAP recording.
 
-use super::demo::obstacle_polygons;
+use super::figures;
 use anyhow::{Context, bail};
 use footsteps::drivers::{GroundTruthDriver, GroundTruthDriverParams};
 use footsteps::follower::{Follower, FollowerOutput};
@@ -13,7 +13,7 @@ use footsteps::report::error_stats::{ErrorStats, distance_to_polyline};
 use footsteps::run::{PipelineObserver, PipelineRun, RunOptions, RunReport, run_pipeline_observed};
 use footsteps_core::{LaserScan, Message, Point2, Pose2, Twist};
 use footsteps_io::mcap_log::RecorderConfig;
-use footsteps_io::plot::{Figure, Series, SeriesStyle};
+use footsteps_io::plot::{Area, Figure, Series, SeriesStyle};
 use footsteps_io::runlog::{RunLogHeader, RunLogWriter};
 use footsteps_sim::{PersonId, Scenario, SimEvent, Simulator, StepOutput};
 use serde::Serialize;
@@ -515,9 +515,9 @@ pub fn simulate(args: &SimArgs) -> anyhow::Result<RunSummary> {
     })
 }
 
-/// The paper-style top view: walls, leader (red) and robot (blue) paths, footsteps,
-/// pedestrians, obstacles and a LIDAR snapshot with the robot's footprint at that moment;
-/// with the pipeline driver also the reconstructed clothoid path (green).
+/// The paper-style top view: walls, obstacles, a LIDAR snapshot with the robot's
+/// footprint at that moment, the pedestrians, the leader's path and footsteps, the robot's
+/// path; with the pipeline driver also the reconstructed clothoid path.
 fn figure(
     sim: &Simulator,
     scenario: &Scenario,
@@ -526,21 +526,23 @@ fn figure(
     seed: u64,
 ) -> Figure {
     let mut fig = Figure {
-        title: format!(
-            "{} (seed {seed}): leader path (red), robot (blue)",
-            scenario.name
-        ),
+        title: format!("{} (seed {seed}): top view", scenario.name),
         walls: sim.map().segments().iter().map(|s| [s.a, s.b]).collect(),
+        walls_label: "walls".into(),
         ..Default::default()
     };
-    fig.polygons.extend(obstacle_polygons(scenario));
+    fig.areas.extend(figures::obstacle_area(scenario));
     if let Some((scan, world_from_lidar)) = &sink.snapshot {
         let world_from_robot = *world_from_lidar * sim.mounts().robot_from_lidar.inverse();
-        fig.polygons
-            .push(scenario.robot.params.footprint.outline(world_from_robot));
+        let t_s = scan.stamp.as_secs_f64();
+        fig.areas.push(Area {
+            label: format!("robot at {t_s:.1} s"),
+            color: figures::FOOTPRINT,
+            polygons: vec![scenario.robot.params.footprint.outline(world_from_robot)],
+        });
         fig.series.push(Series {
-            label: format!("LIDAR at {:.1} s", scan.stamp.as_secs_f64()),
-            color: (255, 140, 0),
+            label: format!("LIDAR at {t_s:.1} s"),
+            color: figures::LIDAR,
             style: SeriesStyle::Dots,
             size: 2,
             points: scan
@@ -549,45 +551,18 @@ fn figure(
                 .collect(),
         });
     }
-    let palette = [
-        (30, 160, 60),
-        (230, 140, 20),
-        (150, 60, 190),
-        (20, 170, 170),
-        (120, 120, 30),
-    ];
-    for (i, (id, path)) in sink.pedestrian_paths.iter().enumerate() {
-        let name = scenario
-            .pedestrians
-            .get((id.0 as usize).wrapping_sub(1))
-            .map(|p| p.name.as_str())
-            .unwrap_or("pedestrian");
-        fig.series.push(Series {
-            label: name.to_string(),
-            color: palette[i % palette.len()],
-            style: SeriesStyle::Line,
-            size: 2,
-            points: path.clone(),
-        });
-        // Where the pedestrian ended up, so that people who stand still show too.
-        fig.series.push(Series {
-            label: String::new(),
-            color: palette[i % palette.len()],
-            style: SeriesStyle::Circles,
-            size: 6,
-            points: path.last().copied().into_iter().collect(),
-        });
-    }
+    fig.series
+        .extend(figures::people_series(scenario, &sink.pedestrian_paths));
     fig.series.push(Series {
-        label: "leader (truth)".into(),
-        color: (220, 30, 30),
+        label: figures::leader_label(scenario),
+        color: figures::LEADER,
         style: SeriesStyle::Line,
         size: 2,
         points: sink.leader_positions.clone(),
     });
     fig.series.push(Series {
         label: "footsteps".into(),
-        color: (220, 30, 30),
+        color: figures::FOOTSTEPS,
         style: SeriesStyle::Dots,
         size: 2,
         points: sim.leader_footsteps().iter().map(|f| f.position).collect(),
@@ -595,7 +570,7 @@ fn figure(
     if let Some(run) = pipeline {
         fig.series.push(Series {
             label: "clothoid path".into(),
-            color: (20, 160, 60),
+            color: figures::PATH,
             style: SeriesStyle::Line,
             size: 2,
             points: run.traces.path.clone(),
@@ -603,7 +578,7 @@ fn figure(
     }
     fig.series.push(Series {
         label: "robot".into(),
-        color: (30, 70, 220),
+        color: figures::ROBOT,
         style: SeriesStyle::Line,
         size: 2,
         points: sink.robot_positions.iter().map(|(_, p)| *p).collect(),
@@ -631,6 +606,72 @@ mod tests {
             force: false,
             no_cnn: true,
             config: None,
+        }
+    }
+
+    #[test]
+    fn the_top_view_names_the_scenarios_people_and_gives_every_entry_its_own_colour() {
+        let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../scenarios");
+        let mut scenario = Scenario::load(&path.join("b_crossing.toml")).unwrap();
+        scenario.obstacles = Scenario::load(&path.join("d_obstacle.toml"))
+            .unwrap()
+            .obstacles;
+        // The crosser appears at 16.5 s.
+        scenario.duration_s = 18.0;
+        let mut sim = Simulator::new(&scenario, 3).unwrap();
+        let mut sink = StepSink {
+            log: None,
+            recorder: None,
+            no_truth: true,
+            error: None,
+            messages: BTreeMap::new(),
+            collisions: 0,
+            snapshot: None,
+            snapshot_time: 1.0,
+            robot_from_lidar: sim.mounts().robot_from_lidar,
+            pedestrian_paths: BTreeMap::new(),
+            robot_positions: Vec::new(),
+            leader_positions: Vec::new(),
+            steps: 0,
+            last_gap_m: f64::NAN,
+        };
+        while !sim.is_finished() {
+            let out = sim.step(Twist::ZERO);
+            sink.step(&out);
+        }
+        let fig = figure(&sim, &scenario, &sink, None, 3);
+        let legend: Vec<String> = fig.legend().into_iter().map(|e| e.label).collect();
+        assert_eq!(
+            legend,
+            [
+                "walls",
+                "obstacle door",
+                "robot at 1.0 s",
+                "LIDAR at 1.0 s",
+                "crosser",
+                "bystander",
+                "leader (truth)",
+                "footsteps",
+                "robot"
+            ]
+        );
+        assert_eq!(
+            figures::shared_colours(&fig),
+            Vec::<(String, String)>::new()
+        );
+        let dir = std::env::temp_dir().join(format!("footsteps-sim-fig-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let size = fig.size_for_width(1400);
+        fig.save_svg(&dir.join("run.svg"), size).unwrap();
+        // FOOTSTEPS_PLOT_DUMP=DIR keeps a PNG to look at.
+        if let Ok(dump) = std::env::var("FOOTSTEPS_PLOT_DUMP") {
+            fig.save_png(&Path::new(&dump).join("sim_top_view.png"), size)
+                .unwrap();
+        }
+        let svg = std::fs::read_to_string(dir.join("run.svg")).unwrap();
+        std::fs::remove_dir_all(&dir).unwrap();
+        for text in ["crosser", "bystander", "obstacle door"] {
+            assert!(svg.contains(text), "{text} missing");
         }
     }
 

@@ -77,8 +77,8 @@ pub struct Traces {
     pub robot: Vec<Point2>,
     /// The leader's true positions.
     pub leader: Vec<Point2>,
-    /// Pedestrians' true positions, by name.
-    pub pedestrians: BTreeMap<String, Vec<Point2>>,
+    /// Pedestrians' true positions, by id ([`person_name`] gives the scenario's name).
+    pub pedestrians: BTreeMap<PersonId, Vec<Point2>>,
     /// The leader measurements the fusion accepted, in ⟨W⟩ (the paper's stars).
     pub leader_measured: Vec<Point2>,
     /// The filtered leader positions.
@@ -340,7 +340,7 @@ pub fn run_pipeline_observed(
             for p in &out.truth.pedestrians {
                 traces
                     .pedestrians
-                    .entry(person_name(p.id, scenario))
+                    .entry(p.id)
                     .or_default()
                     .push(p.pose.position());
             }
