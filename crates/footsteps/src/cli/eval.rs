@@ -1,8 +1,9 @@
 //! `footsteps eval`: every shipped scenario over N seeds (or `--random N` generated
 //! worlds), as a Markdown and a JSON table.
 
-use super::demo::{load_identifier, load_params, progress_bar, repo_root};
+use super::demo::{load_identifier, load_params, repo_root};
 use super::parallel;
+use super::progress::BatchProgress;
 use anyhow::Context;
 use footsteps::run::{RunOptions, RunReport, run_pipeline};
 use footsteps_sim::Scenario;
@@ -157,23 +158,29 @@ pub fn run(args: EvalArgs) -> anyhow::Result<()> {
     let tasks: Vec<(usize, u64)> = (0..scenarios.len())
         .flat_map(|i| (1..=args.seeds).map(move |seed| (i, seed)))
         .collect();
-    let bar = progress_bar(!args.json);
-    if let Some(bar) = &bar {
-        bar.set_length(tasks.len() as u64);
-    }
+    let mut progress = BatchProgress::new(
+        format!(
+            "eval {} scenario{} × {} seed{}",
+            scenarios.len(),
+            if scenarios.len() == 1 { "" } else { "s" },
+            args.seeds,
+            if args.seeds == 1 { "" } else { "s" }
+        ),
+        tasks.len() as u64,
+    );
     let results = parallel::run_all(
         &tasks,
         parallel::workers(args.jobs),
         |&(i, seed)| run_one(&scenarios[i], seed, &params, args.no_cnn),
-        |_, _| {
-            if let Some(bar) = &bar {
-                bar.inc(1);
-            }
+        |task, result| {
+            let (i, seed) = tasks[task];
+            let outcome = match result {
+                Ok(r) => run_outcome(r),
+                Err(e) => format!("error: {e:#}"),
+            };
+            progress.finished(&format!("{} seed {seed}", scenarios[i].name), &outcome);
         },
     );
-    if let Some(bar) = bar {
-        bar.finish_and_clear();
-    }
     let mut runs = Vec::with_capacity(results.len());
     for result in results {
         runs.push(result?);
@@ -219,12 +226,39 @@ pub fn run(args: EvalArgs) -> anyhow::Result<()> {
         .with_context(|| format!("writing {}", args.markdown.display()))?;
     std::fs::write(&args.json_out, serde_json::to_string_pretty(&evaluation)?)
         .with_context(|| format!("writing {}", args.json_out.display()))?;
+    progress.wrote(&[&args.markdown, &args.json_out]);
     if args.json {
         println!("{}", serde_json::to_string(&evaluation)?);
     } else {
         print!("{markdown}");
     }
     Ok(())
+}
+
+/// A finished run in a few words for the progress lines: its worst problems, or "ok".
+fn run_outcome(r: &RunReport) -> String {
+    let mut problems = Vec::new();
+    if r.error_samples == 0 {
+        problems.push("never moved".to_string());
+    }
+    if r.collisions > 0 {
+        problems.push(format!("{} collisions", r.collisions));
+    }
+    if r.identity_switches > 0 {
+        problems.push(format!("{} identity switches", r.identity_switches));
+    }
+    let missed = r.expected.iter().filter(|e| !e.met).count();
+    if missed > 0 {
+        problems.push(format!("{missed} expectations not met"));
+    }
+    if problems.is_empty() {
+        format!(
+            "ok, max error {}",
+            footsteps::report::error_stats::metres_or_dash(r.error_max_m)
+        )
+    } else {
+        problems.join(", ")
+    }
 }
 
 /// Every `scenarios/*.toml` of the repository, sorted.

@@ -2,9 +2,10 @@
 //! run each, each run sorted into the failure classes it shows. Every failing world is
 //! written as a scenario file that `footsteps demo --scenario FILE` replays exactly.
 
-use super::demo::{load_params, progress_bar, repo_root};
+use super::demo::{load_params, repo_root};
 use super::eval::{EvalArgs, ScenarioSummary, run_one, summarise, summary_table};
 use super::parallel;
+use super::progress::BatchProgress;
 use anyhow::Context;
 use footsteps::report::error_stats::metres_or_dash;
 use footsteps::run::RunReport;
@@ -13,7 +14,6 @@ use footsteps_sim::random_world::{self, PersonBehaviour};
 use serde::Serialize;
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
-use std::io::IsTerminal;
 use std::path::Path;
 
 /// The bars a run must keep, as for the shipped scenarios: the 95th percentile and the
@@ -192,11 +192,14 @@ pub fn run(args: EvalArgs) -> anyhow::Result<()> {
         (AppearanceBank::new(), None)
     };
     let seeds: Vec<u64> = (args.seed..args.seed + count).collect();
-    let bar = progress_bar(!args.json);
-    if let Some(bar) = &bar {
-        bar.set_length(count);
-    }
-    let log_lines = bar.is_none() && !args.json && !std::io::stderr().is_terminal();
+    let mut progress = BatchProgress::new(
+        format!(
+            "eval --random {count} (worlds {}–{})",
+            args.seed,
+            args.seed + count - 1
+        ),
+        count,
+    );
     let results = parallel::run_all(
         &seeds,
         parallel::workers(args.jobs),
@@ -207,26 +210,24 @@ pub fn run(args: EvalArgs) -> anyhow::Result<()> {
             Ok((world, report))
         },
         |i, result| {
-            if let Some(bar) = &bar {
-                bar.inc(1);
-            } else if log_lines && let Ok((world, report)) = result {
-                let classes: Vec<&str> = classify(report).iter().map(|c| c.name()).collect();
-                eprintln!(
-                    "eval: world {} of {count} ({}) done: {}",
-                    i + 1,
-                    world.scenario.name,
+            let outcome = match result {
+                Ok((_, report)) => {
+                    let classes: Vec<&str> = classify(report).iter().map(|c| c.name()).collect();
                     if classes.is_empty() {
                         "ok".to_string()
                     } else {
                         classes.join(", ")
                     }
-                );
-            }
+                }
+                Err(e) => format!("error: {e:#}"),
+            };
+            let what = match result {
+                Ok((world, _)) => format!("world {} ({})", seeds[i], world.scenario.name),
+                Err(_) => format!("world {}", seeds[i]),
+            };
+            progress.finished(&what, &outcome);
         },
     );
-    if let Some(bar) = bar {
-        bar.finish_and_clear();
-    }
     let mut runs = Vec::with_capacity(results.len());
     for result in results {
         let (world, report) = result?;
@@ -297,15 +298,11 @@ pub fn run(args: EvalArgs) -> anyhow::Result<()> {
         .with_context(|| format!("writing {}", args.markdown.display()))?;
     std::fs::write(&args.json_out, serde_json::to_string_pretty(&evaluation)?)
         .with_context(|| format!("writing {}", args.json_out.display()))?;
+    progress.wrote(&[&args.markdown, &args.json_out]);
     if args.json {
         println!("{}", serde_json::to_string(&evaluation)?);
     } else {
         print!("{markdown}");
-        println!(
-            "\nwrote {} and {}",
-            args.markdown.display(),
-            args.json_out.display()
-        );
     }
     Ok(())
 }

@@ -11,6 +11,7 @@ pub mod interrupt;
 pub mod node;
 pub mod parallel;
 pub mod path;
+pub mod progress;
 pub mod reid;
 pub mod repeat;
 pub mod replay;
