@@ -61,6 +61,58 @@ fn a_track_started_on_the_leader_follows_it_through_the_excerpt() {
 }
 
 #[test]
+fn start_on_truth_infers_the_leader_the_run_would_score() {
+    // The bag annotates several people; without --leader-id the one the score uses (the
+    // annotated person nearest the front first) is the one elected, so the figure quoted
+    // in --help needs two flags, not three.
+    let bag = fixture();
+    let report = replay_json(&[
+        bag.to_str().unwrap(),
+        "--json",
+        "--start-on-truth",
+        "--lidar-only",
+    ]);
+    assert_eq!(report["leader_id"], 1);
+    let rmse = report["rmse_m"].as_f64().unwrap();
+    assert!((rmse - 0.192).abs() < 0.01, "rmse {rmse}");
+    assert!(report["not_scored_because"].is_null(), "{report}");
+    let out = replay(&[bag.to_str().unwrap(), "--start-on-truth", "--lidar-only"]);
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(
+        text.contains("leader: person 1 (annotated nearest the front first"),
+        "{text}"
+    );
+    assert!(!text.contains("Some("), "{text}");
+}
+
+#[test]
+fn a_replay_that_scores_nothing_says_why_and_reports_no_error() {
+    let bag = fixture();
+    let report = replay_json(&[bag.to_str().unwrap(), "--json"]);
+    assert!(report["rmse_m"].is_null(), "{report}");
+    assert!(report["max_error_m"].is_null(), "{report}");
+    let why = report["not_scored_because"].as_str().unwrap();
+    assert!(why.contains("no leader was ever reported"), "{why}");
+    // Started on the truth, the Follower's bootstrap ends after the last annotation.
+    let report = replay_json(&[bag.to_str().unwrap(), "--json", "--start-on-truth"]);
+    let why = report["not_scored_because"].as_str().unwrap();
+    assert!(
+        why.contains("after person 1's last annotation") && why.contains("--lidar-only"),
+        "{why}"
+    );
+    let out = replay(&[bag.to_str().unwrap()]);
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(text.contains("not scored: "), "{text}");
+    assert!(text.contains("rmse –, max –"), "{text}");
+    assert!(!text.contains("NaN"), "{text}");
+}
+
+#[test]
 fn the_front_rule_elects_someone_else_on_the_excerpt() {
     // The leader enters 5.5 m away, so the "person in front within 2 m" at the start is
     // not them: the replay must report that honestly as a large error, not as tracked.

@@ -51,6 +51,7 @@ use anyhow::{Context, bail};
 use footsteps::follower::{Follower, FollowerParams, Recognition, lidar_to_pixel};
 use footsteps::record::source::{BagFormat, BagSource, ReplayInput, SourceTopics};
 use footsteps::record::{RunRecorder, check_output};
+use footsteps::report::error_stats::metres_or_dash;
 use footsteps_core::{
     BoxPx, CameraIntrinsics, Message, Odometry, PersonObservation, PersonObservations, Point2,
     Point3, Pose2, Timestamp,
@@ -132,13 +133,14 @@ pub struct ReplayArgs {
     #[arg(long)]
     pub lidar_only: bool,
     /// Elect the leader at its first annotation instead of by the "person in front"
-    /// rule (scores the tracking alone); needs `--leader-id` on ROS 1 bags. Later
-    /// losses still re-acquire by the front rule.
+    /// rule (scores the tracking alone): `--leader-id`, else the annotated person nearest
+    /// the front first. Later losses still re-acquire by the front rule.
     #[arg(long)]
     pub start_on_truth: bool,
     /// Centre the fusion gate on the world filter's prediction (the tracker's default).
     /// Off by default here: on `general_tracking_moving_1` it drags the gate off the
-    /// leader (RMSE 2.1 m instead of 0.19 m on the annotated excerpt).
+    /// leader (`--lidar-only --start-on-truth` on testdata/io/tracking_moving_1_excerpt.bag:
+    /// RMSE 2.1 m with it, 0.19 m without).
     #[arg(long)]
     pub filter_prior: bool,
     /// Do not run the CNN on the bag's camera frames (the virtual camera stands in).
@@ -180,10 +182,13 @@ struct ReplayReport {
     /// Where leader boxes came from: `virtual` (the front rule), `cnn` (the bag's
     /// camera), or `none` (LIDAR-only mode).
     camera: &'static str,
-    /// Root mean square error of the estimate over scored scans with an estimate (m).
-    rmse_m: f64,
+    /// Root mean square error of the estimate over scored scans with an estimate (m);
+    /// `None` when no scored scan had one.
+    rmse_m: Option<f64>,
     /// Largest such error (m).
-    max_error_m: f64,
+    max_error_m: Option<f64>,
+    /// Why nothing was scored, when nothing was.
+    not_scored_because: Option<String>,
     /// Scored scans with an estimate within [`TRACKED_RADIUS_M`] of the leader.
     tracked_fraction: f64,
     /// Times the estimate went from the leader to nearer another annotated person.
@@ -247,22 +252,35 @@ pub fn run(args: ReplayArgs) -> anyhow::Result<()> {
         println!("{}", serde_json::to_string_pretty(&report)?);
     } else {
         println!(
-            "{}: {} bag, {} scans over {:.1} s, leader {:?} annotated on {} scans",
+            "{}: {} bag, {} scans over {:.1} s, {}",
             args.bag.display(),
             report.format,
             report.scans,
             report.duration_s,
-            report.leader_id,
-            report.scored_scans
+            match report.leader_id {
+                Some(id) => format!(
+                    "leader: person {id}{}, annotated on {} scans",
+                    if args.leader_id.is_some() {
+                        ""
+                    } else {
+                        " (annotated nearest the front first; --leader-id to choose)"
+                    },
+                    report.scored_scans
+                ),
+                None => "no leader annotated".to_string(),
+            }
         );
         println!(
             "mode {} (camera: {}), {} camera frames",
             report.mode, report.camera, report.camera_frames
         );
+        if let Some(why) = &report.not_scored_because {
+            println!("not scored: {why}");
+        }
         println!(
-            "rmse {:.3} m, max {:.3} m, tracked {:.1} %, identity switches {}, losses {}, re-acquisitions {}",
-            report.rmse_m,
-            report.max_error_m,
+            "rmse {}, max {}, tracked {:.1} %, identity switches {}, losses {}, re-acquisitions {}",
+            metres_or_dash(report.rmse_m),
+            metres_or_dash(report.max_error_m),
             100.0 * report.tracked_fraction,
             report.identity_switches,
             report.losses,
@@ -845,9 +863,11 @@ fn replay(bag_path: &Path, args: &ReplayArgs) -> anyhow::Result<ReplayReport> {
     for w in source.warnings() {
         eprintln!("footsteps: warning: {}: {w}", bag_path.display());
     }
-    if args.start_on_truth && format == BagFormat::Ros1 && args.leader_id.is_none() {
-        bail!("--start-on-truth needs --leader-id on a ROS 1 bag");
-    }
+    // The leader scored (and, with `--start-on-truth`, elected): the one asked for, an
+    // MCAP's single leader, or else the annotated person nearest the front first.
+    let mut leader_id = args
+        .leader_id
+        .or_else(|| (format == BagFormat::Mcap).then_some(MCAP_LEADER_ID));
     if source.topics().ground_truth.is_none() {
         eprintln!(
             "footsteps: {} has no ground-truth topic; the replay is not scored",
@@ -1043,10 +1063,17 @@ fn replay(bag_path: &Path, args: &ReplayArgs) -> anyhow::Result<ReplayReport> {
                         .lookup(&scan.frame, &f, scan.stamp)
                         .with_context(|| format!("moving {gt} from {f} into {}", scan.frame))?,
                 };
+                if election.waiting_for_truth && leader_id.is_none() {
+                    let in_lidar: Vec<(u64, Point2)> = people
+                        .iter()
+                        .map(|(id, p)| (*id, lidar_from_people * *p))
+                        .collect();
+                    leader_id = nearest_the_front(&in_lidar, scan.robot_from_lidar);
+                }
                 if election.waiting_for_truth
                     && let Some(start) = people
                         .iter()
-                        .find(|(id, _)| Some(*id) == args.leader_id)
+                        .find(|(id, _)| Some(*id) == leader_id)
                         .map(|(_, p)| lidar_from_people * *p)
                 {
                     // Every annotation until the track starts moves the start along.
@@ -1115,22 +1142,11 @@ fn replay(bag_path: &Path, args: &ReplayArgs) -> anyhow::Result<ReplayReport> {
         _ => None,
     };
 
-    let leader_id = args
-        .leader_id
-        .or_else(|| (format == BagFormat::Mcap).then_some(MCAP_LEADER_ID))
-        .or_else(|| {
-            truth.iter().find_map(|(&k, people)| {
-                let mount = results[k].robot_from_lidar;
-                people
-                    .iter()
-                    .filter(|(_, p)| (mount * *p).x > 0.0)
-                    .min_by(|(_, a), (_, b)| {
-                        let (a, b) = (mount * *a, mount * *b);
-                        a.y.atan2(a.x).abs().total_cmp(&b.y.atan2(b.x).abs())
-                    })
-                    .map(|(id, _)| *id)
-            })
-        });
+    let leader_id = leader_id.or_else(|| {
+        truth
+            .iter()
+            .find_map(|(&k, people)| nearest_the_front(people, results[k].robot_from_lidar))
+    });
 
     let mut errors = Vec::new();
     let mut scored = 0usize;
@@ -1168,14 +1184,19 @@ fn replay(bag_path: &Path, args: &ReplayArgs) -> anyhow::Result<ReplayReport> {
         write_estimates(path, &results)?;
     }
 
-    let n = errors.len().max(1) as f64;
-    let rmse_m = if errors.is_empty() {
-        f64::NAN
-    } else {
-        (errors.iter().map(|e| e * e).sum::<f64>() / n).sqrt()
-    };
+    let rmse_m = (!errors.is_empty())
+        .then(|| (errors.iter().map(|e| e * e).sum::<f64>() / errors.len() as f64).sqrt());
     let first = results[0].stamp;
     let last = results[results.len() - 1].stamp;
+    let not_scored_because = errors.is_empty().then(|| {
+        why_not_scored(
+            source.topics().ground_truth.as_deref(),
+            leader_id,
+            &truth,
+            &results,
+            args.lidar_only,
+        )
+    });
     let (mode, camera, events, camera_frames, refused) = match &engine {
         Engine::Lidar(_) => ("lidar_only", "none", Vec::new(), 0, 0),
         Engine::Follower(e) => (
@@ -1197,7 +1218,8 @@ fn replay(bag_path: &Path, args: &ReplayArgs) -> anyhow::Result<ReplayReport> {
         format: format.name(),
         camera,
         rmse_m,
-        max_error_m: errors.iter().copied().fold(0.0, f64::max),
+        max_error_m: errors.iter().copied().reduce(f64::max),
+        not_scored_because,
         tracked_fraction: if scored == 0 {
             0.0
         } else {
@@ -1221,6 +1243,65 @@ fn replay(bag_path: &Path, args: &ReplayArgs) -> anyhow::Result<ReplayReport> {
         warnings: source.warnings().to_vec(),
         recording,
     })
+}
+
+/// The annotated person nearest the robot's heading (smallest bearing, ahead of it) among
+/// `people` in a scan's LIDAR frame: the default leader.
+fn nearest_the_front(people: &[(u64, Point2)], robot_from_lidar: Pose2) -> Option<u64> {
+    people
+        .iter()
+        .map(|(id, p)| (*id, robot_from_lidar * *p))
+        .filter(|(_, p)| p.x > 0.0)
+        .min_by(|(_, a), (_, b)| a.y.atan2(a.x).abs().total_cmp(&b.y.atan2(b.x).abs()))
+        .map(|(id, _)| id)
+}
+
+/// Why a replay scored nothing, in words that say what to try.
+fn why_not_scored(
+    ground_truth: Option<&str>,
+    leader_id: Option<u64>,
+    truth: &BTreeMap<usize, Vec<(u64, Point2)>>,
+    results: &[ScanResult],
+    lidar_only: bool,
+) -> String {
+    let Some(topic) = ground_truth else {
+        return "the bag has no ground-truth topic (--ground-truth names one)".to_string();
+    };
+    let Some(id) = leader_id else {
+        return format!("{topic} annotates nobody ahead of the robot (--leader-id names one)");
+    };
+    let annotated: Vec<usize> = truth
+        .iter()
+        .filter(|(_, people)| people.iter().any(|(i, _)| *i == id))
+        .map(|(&k, _)| k)
+        .collect();
+    let (Some(&first_k), Some(&last_k)) = (annotated.first(), annotated.last()) else {
+        return format!("person {id} is never annotated on {topic}");
+    };
+    let t = |k: usize| results[k].stamp.secs_since(results[0].stamp);
+    let first_estimate = results.iter().position(|r| r.leader_in_lidar.is_some());
+    match first_estimate {
+        None => format!(
+            "no leader was ever reported, so none of the {} scans annotating person {id} ({:.2}–{:.2} s) has an estimate",
+            annotated.len(),
+            t(first_k),
+            t(last_k)
+        ),
+        Some(k) if k > last_k => format!(
+            "the first leader estimate came at {:.2} s, after person {id}'s last annotation at {:.2} s{}",
+            t(k),
+            t(last_k),
+            if lidar_only {
+                ""
+            } else {
+                " (the Follower confirms a leader only after its bootstrap: --lidar-only --start-on-truth elects at the first annotation)"
+            }
+        ),
+        Some(_) => format!(
+            "no estimate on any of the {} scans annotating person {id}: the track was lost or not yet started on each",
+            annotated.len()
+        ),
+    }
 }
 
 fn write_estimates(path: &Path, results: &[ScanResult]) -> anyhow::Result<()> {
