@@ -31,6 +31,22 @@ pub enum MotionState {
     Turning,
 }
 
+impl MotionState {
+    /// The state's name in reports and logs (snake case, e.g. `holding`).
+    pub fn name(&self) -> &'static str {
+        match self {
+            MotionState::Idle => "idle",
+            MotionState::Following => "following",
+            MotionState::Slowing => "slowing",
+            MotionState::Blocked => "blocked",
+            MotionState::Holding => "holding",
+            MotionState::Arrived => "arrived",
+            MotionState::Fault => "fault",
+            MotionState::Turning => "turning",
+        }
+    }
+}
+
 /// Why something happened.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub enum Reason {
@@ -180,6 +196,68 @@ impl Reason {
     }
 }
 
+impl std::fmt::Display for Reason {
+    /// The name, then the numbers behind it with their units (`obstacle_ahead: 1.20 m
+    /// ahead, collision in 2.4 s`): what a person reading an event log needs.
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let name = self.name();
+        let ttc = |ttc_s: &Option<f64>| {
+            ttc_s.map_or_else(
+                || "no collision within the horizon".to_string(),
+                |t| format!("collision in {t:.1} s"),
+            )
+        };
+        match self {
+            Reason::OffPath {
+                lateral_m,
+                heading_error_rad,
+            } => write!(
+                f,
+                "{name}: {lateral_m:.2} m to the side, heading off by {:.0}°",
+                heading_error_rad.to_degrees()
+            ),
+            Reason::ObstacleAhead { distance_m, ttc_s } => {
+                write!(f, "{name}: {distance_m:.2} m ahead, {}", ttc(ttc_s))
+            }
+            Reason::StoppedForObstacle { distance_m } => {
+                write!(f, "{name}: {distance_m:.2} m ahead")
+            }
+            Reason::NoScan { age_s } => write!(f, "{name}: none for {age_s:.2} s"),
+            Reason::LeaderTooFar { distance_m } | Reason::LeaderBack { distance_m } => {
+                write!(f, "{name}: {distance_m:.2} m along the path")
+            }
+            Reason::LeaderHidden { hidden_s } => {
+                write!(f, "{name}: out of sight for {hidden_s:.1} s")
+            }
+            Reason::SlowForPerson(c) | Reason::StopForPerson(c) => write!(
+                f,
+                "{name}: person {}{} at {:.2} m (protective separation {:.2} m), {}",
+                c.id,
+                if c.is_leader { " (the leader)" } else { "" },
+                c.separation_m,
+                c.protective_m,
+                ttc(&c.ttc_s)
+            ),
+            Reason::PersonInTheWay { id, waited_s } => {
+                write!(f, "{name}: person {id}, waited {waited_s:.1} s")
+            }
+            Reason::InvalidPersonTrack { id, problem } => {
+                write!(f, "{name}: person {id}, {problem}")
+            }
+            Reason::TimeNotIncreasing {
+                previous_nanos,
+                now_nanos,
+            } => write!(
+                f,
+                "{name}: {:.3} s after {:.3} s",
+                *now_nanos as f64 * 1e-9,
+                *previous_nanos as f64 * 1e-9
+            ),
+            _ => f.write_str(name),
+        }
+    }
+}
+
 /// What changed.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub enum EventKind {
@@ -208,4 +286,56 @@ pub struct Event {
     pub kind: EventKind,
     /// Why.
     pub reason: Reason,
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn reasons_read_as_people_write_them_not_as_rust_debug_text() {
+        let cases = [
+            (
+                Reason::ObstacleAhead {
+                    distance_m: 1.2,
+                    ttc_s: Some(2.44),
+                },
+                "obstacle_ahead: 1.20 m ahead, collision in 2.4 s",
+            ),
+            (
+                Reason::ObstacleAhead {
+                    distance_m: 3.0,
+                    ttc_s: None,
+                },
+                "obstacle_ahead: 3.00 m ahead, no collision within the horizon",
+            ),
+            (
+                Reason::StopForPerson(PersonConflict {
+                    id: 7,
+                    is_leader: false,
+                    ttc_s: Some(0.8),
+                    separation_m: 0.45,
+                    protective_m: 0.6,
+                }),
+                "stop_for_person: person 7 at 0.45 m (protective separation 0.60 m), collision in 0.8 s",
+            ),
+            (
+                Reason::InvalidPersonTrack {
+                    id: 3,
+                    problem: TrackProblem::Stale { age_s: 0.75 },
+                },
+                "invalid_person_track: person 3, stale (0.75 s old)",
+            ),
+            (Reason::LeaderLost, "leader_lost"),
+        ];
+        for (reason, text) in cases {
+            assert_eq!(reason.to_string(), text);
+        }
+    }
+
+    #[test]
+    fn motion_states_have_snake_case_names() {
+        assert_eq!(MotionState::Holding.name(), "holding");
+        assert_eq!(MotionState::Turning.name(), "turning");
+    }
 }

@@ -25,6 +25,21 @@ pub enum TrackProblem {
     },
 }
 
+impl std::fmt::Display for TrackProblem {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            TrackProblem::NotFinite => f.write_str("not finite"),
+            TrackProblem::CovarianceNotPositive => {
+                f.write_str("covariance not positive semi-definite")
+            }
+            TrackProblem::Stale { age_s } => write!(f, "stale ({age_s:.2} s old)"),
+            TrackProblem::FromTheFuture { ahead_s } => {
+                write!(f, "from the future ({ahead_s:.2} s ahead)")
+            }
+        }
+    }
+}
+
 /// A usable track, predicted to the control step.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub(crate) struct Predicted {

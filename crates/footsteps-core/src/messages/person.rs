@@ -15,6 +15,13 @@ pub struct BoxPx {
     pub h: f64,
 }
 
+impl std::fmt::Display for BoxPx {
+    /// `x 900 y 120 w 80 h 240 px`, as people write a box.
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "x {} y {} w {} h {} px", self.x, self.y, self.w, self.h)
+    }
+}
+
 impl BoxPx {
     /// A box from its top-left corner and size.
     pub const fn new(x: f64, y: f64, w: f64, h: f64) -> Self {

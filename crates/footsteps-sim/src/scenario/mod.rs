@@ -51,6 +51,21 @@ pub enum ExpectedKind {
     TeachAndRepeat,
 }
 
+impl ExpectedKind {
+    /// The kind's name as scenario files write it (`obstacle_blocks_path`).
+    pub fn name(self) -> &'static str {
+        match self {
+            ExpectedKind::PartialOcclusion => "partial_occlusion",
+            ExpectedKind::Crossing => "crossing",
+            ExpectedKind::LeaderLeavesCameraView => "leader_leaves_camera_view",
+            ExpectedKind::ObstacleBlocksPath => "obstacle_blocks_path",
+            ExpectedKind::LeaderStopsLong => "leader_stops_long",
+            ExpectedKind::LeaderTooFar => "leader_too_far",
+            ExpectedKind::TeachAndRepeat => "teach_and_repeat",
+        }
+    }
+}
+
 /// One expected situation of a scenario.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]

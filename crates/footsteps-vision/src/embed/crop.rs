@@ -6,13 +6,13 @@ use footsteps_core::{BoxPx, RgbImage};
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum CropError {
     /// The box has a non-finite field or a non-positive size.
-    #[error("invalid box {bbox:?}: fields must be finite and the size positive")]
+    #[error("invalid box {bbox}: fields must be finite and the size positive")]
     InvalidBox {
         /// The box given.
         bbox: BoxPx,
     },
     /// The box lies entirely outside the frame (or covers less than a pixel of it).
-    #[error("box {bbox:?} is outside the {width_px}x{height_px} frame")]
+    #[error("box {bbox} is outside the {width_px}x{height_px} frame")]
     OutOfFrame {
         /// The box given.
         bbox: BoxPx,
@@ -50,6 +50,16 @@ pub fn crop_box(frame: &RgbImage, bbox: BoxPx) -> Result<RgbImage, CropError> {
 #[allow(clippy::unwrap_used)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_refused_box_is_written_as_people_write_boxes() {
+        let frame = RgbImage::new(20, 10);
+        let err = crop_box(&frame, BoxPx::new(900.0, 2.0, 50.0, 100.0)).unwrap_err();
+        assert_eq!(
+            err.to_string(),
+            "box x 900 y 2 w 50 h 100 px is outside the 20x10 frame"
+        );
+    }
 
     #[test]
     fn crops_are_clipped_and_bad_boxes_refused() {

@@ -106,6 +106,16 @@ pub enum Phase {
     Following,
 }
 
+impl Phase {
+    /// The phase's name in reports (as in JSON: `bootstrap`, `following`).
+    pub fn name(self) -> &'static str {
+        match self {
+            Phase::Bootstrap => "bootstrap",
+            Phase::Following => "following",
+        }
+    }
+}
+
 /// Where this frame's leader box came from.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
 #[serde(rename_all = "snake_case")]
@@ -116,6 +126,17 @@ pub enum BoxSource {
     Detection,
     /// The image tracker, between detections.
     Tracker,
+}
+
+impl BoxSource {
+    /// The source's name in reports (as in JSON: `bootstrap`, `detection`, `tracker`).
+    pub fn name(self) -> &'static str {
+        match self {
+            BoxSource::Bootstrap => "bootstrap",
+            BoxSource::Detection => "detection",
+            BoxSource::Tracker => "tracker",
+        }
+    }
 }
 
 /// The leader's box in one frame.
@@ -176,7 +197,7 @@ pub struct LeaderEstimate {
 #[derive(Debug, thiserror::Error)]
 pub enum IdentifyError {
     /// A frame older than the previous one.
-    #[error("frame at {stamp:?} is older than the previous one at {previous:?}")]
+    #[error("frame at {stamp} is older than the previous one at {previous}")]
     TimeWentBackwards {
         /// This frame's time.
         stamp: Timestamp,

@@ -53,7 +53,7 @@ pub struct TrackOutcome {
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum TrackError {
     /// The initial box is empty, non-finite or does not overlap the image.
-    #[error("invalid initial box {bbox:?} for a {width_px}x{height_px} image: {reason}")]
+    #[error("invalid initial box {bbox} for a {width_px}x{height_px} image: {reason}")]
     InvalidBox {
         /// The box given.
         bbox: BoxPx,

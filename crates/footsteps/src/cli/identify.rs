@@ -144,10 +144,17 @@ pub fn run(args: IdentifyArgs) -> anyhow::Result<()> {
         for f in &out {
             match &f.leader {
                 Some(l) => println!(
-                    "{:4} {:?} leader x {:.1} y {:.1} w {:.1} h {:.1} ({:?}, {:.2})",
-                    f.frame, f.phase, l.x, l.y, l.w, l.h, l.source, l.confidence
+                    "{:4} {} leader x {:.1} y {:.1} w {:.1} h {:.1} ({}, {:.2})",
+                    f.frame,
+                    f.phase.name(),
+                    l.x,
+                    l.y,
+                    l.w,
+                    l.h,
+                    l.source.name(),
+                    l.confidence
                 ),
-                None => println!("{:4} {:?} no leader", f.frame, f.phase),
+                None => println!("{:4} {} no leader", f.frame, f.phase.name()),
             }
         }
     }

@@ -188,8 +188,11 @@ pub fn run(args: SimArgs) -> anyhow::Result<()> {
     }
     for e in &summary.expected {
         println!(
-            "expected      {:?} from {:.1} s to {:.1} s: {}",
-            e.kind, e.from_s, e.to_s, e.note
+            "expected      {} from {:.1} s to {:.1} s: {}",
+            e.kind.name(),
+            e.from_s,
+            e.to_s,
+            e.note
         );
     }
     println!("run log       {}", summary.log.display());
@@ -333,7 +336,7 @@ pub fn simulate(args: &SimArgs) -> anyhow::Result<RunSummary> {
         "description": scenario.description,
         "physics_dt_s": sim.dt(),
         "duration_s": scenario.duration_s,
-        "driver": format!("{:?}", args.driver),
+        "driver": args.driver.name(),
         "mounts": sim.mounts(),
         "intrinsics": sim.intrinsics(),
         "walls": sim.map().segments(),

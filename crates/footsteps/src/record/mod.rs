@@ -132,11 +132,11 @@ pub fn event_text(event: &FollowerEvent) -> String {
         }
         FollowerEvent::Control(e) => match e.kind {
             EventKind::State { from, to } => {
-                format!("control {from:?} -> {to:?} ({:?})", e.reason)
+                format!("control {} -> {} ({})", from.name(), to.name(), e.reason)
             }
-            EventKind::AlarmOn => format!("alarm on ({:?})", e.reason),
-            EventKind::AlarmOff => format!("alarm off ({:?})", e.reason),
-            EventKind::InputRejected => format!("input rejected ({:?})", e.reason),
+            EventKind::AlarmOn => format!("alarm on ({})", e.reason),
+            EventKind::AlarmOff => format!("alarm off ({})", e.reason),
+            EventKind::InputRejected => format!("input rejected ({})", e.reason),
         },
     }
 }

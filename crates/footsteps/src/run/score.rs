@@ -536,11 +536,11 @@ impl Scorer {
         let (met, observed) = match e.kind {
             ExpectedKind::ObstacleBlocksPath => (
                 within(&self.stops, 1.0),
-                format!("obstacle stops at {:?} s", rounded(&self.stops)),
+                format!("obstacle stops at {}", seconds_list(&self.stops)),
             ),
             ExpectedKind::LeaderTooFar => (
                 within(&self.alarms, 1.0),
-                format!("alarms at {:?} s", rounded(&self.alarms)),
+                format!("alarms at {}", seconds_list(&self.alarms)),
             ),
             ExpectedKind::LeaderLeavesCameraView => (
                 self.lidar_only_periods > 0 && !self.lidar_only_open,
@@ -573,7 +573,7 @@ impl Scorer {
             ),
         };
         ExpectedCheck {
-            kind: format!("{:?}", e.kind),
+            kind: e.kind.name().to_string(),
             from_s: e.from_s,
             to_s: e.to_s,
             met,
@@ -582,8 +582,13 @@ impl Scorer {
     }
 }
 
-fn rounded(times: &[f64]) -> Vec<f64> {
-    times.iter().map(|t| (t * 10.0).round() / 10.0).collect()
+/// `4.2, 9.8 s` to a tenth of a second, or `none`.
+fn seconds_list(times: &[f64]) -> String {
+    if times.is_empty() {
+        return "none".to_string();
+    }
+    let listed: Vec<String> = times.iter().map(|t| format!("{t:.1}")).collect();
+    format!("{} s", listed.join(", "))
 }
 
 /// Mean and 99th percentile (nearest rank) of a non-empty sample.
