@@ -204,10 +204,12 @@ fn load_recogniser(
     tracker: &str,
 ) -> anyhow::Result<LeaderIdentifier> {
     if footsteps_vision::models::model_path(footsteps_vision::models::EMBEDDER_FILE).is_err() {
-        eprintln!(
-            "footsteps node: the model files are missing; fetching them with {}",
-            footsteps_vision::models::FETCH_COMMAND
-        );
+        if !footsteps_vision::models::fetch_forbidden() {
+            eprintln!(
+                "footsteps node: the model files are missing; fetching them with {}",
+                footsteps_vision::models::FETCH_COMMAND
+            );
+        }
         footsteps_vision::models::ensure_models().context("fetching the model files")?;
     }
     let detector =
@@ -429,11 +431,13 @@ pub fn run(args: Vec<OsString>) -> anyhow::Result<()> {
 fn init_logging(level: Option<&str>) {
     // RustDDS warns at the heartbeat rate about discovery readers that a loopback-only
     // participant reaches by its loopback route; `RUST_LOG=rustdds=warn` shows them.
+    // The node needs no ROS install, so an unset ROS_DISTRO is the normal case, not a
+    // warning; a ROS_DISTRO that disagrees with the build is still logged as an error.
     let default = match level {
         Some("debug") => "debug,rustdds=warn",
-        Some("info") => "info,rustdds=error",
+        Some("info") => "info,rustdds=error,ros2_client::distributions=error",
         Some("error") | Some("fatal") => "error",
-        _ => "warn,rustdds=error",
+        _ => "warn,rustdds=error,ros2_client::distributions=error",
     };
     tracing_subscriber::fmt()
         .with_env_filter(

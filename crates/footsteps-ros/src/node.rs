@@ -381,6 +381,8 @@ pub struct FootstepsNode {
     inputs: Inputs,
     outputs: Outputs,
     node: Node,
+    /// Held only to outlive `node` (see [`dds_node`]).
+    _context: ros2_client::Context,
     clock: RosClock,
     tf: TfBuffer,
     watchdog: StalenessWatchdog,
@@ -465,7 +467,7 @@ impl FootstepsNode {
     pub fn new(params: NodeParams, spec: FollowerSpec) -> Result<Self, NodeError> {
         params.validate()?;
         participant::bound_fragmented_samples(params.max_message_bytes());
-        let mut node = dds_node(
+        let (mut node, context) = dds_node(
             params.domain_id,
             &params.network,
             &params.namespace,
@@ -526,6 +528,7 @@ impl FootstepsNode {
             spec,
             phase: Phase::Starting(Box::default()),
             node,
+            _context: context,
             inputs,
             outputs,
             tf: TfBuffer::new(),

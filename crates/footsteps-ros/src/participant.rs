@@ -164,22 +164,29 @@ pub fn dds_context(domain_id: u16, scope: &NetworkScope) -> Result<Context, Node
 }
 
 /// A ROS 2 node `namespace`/`name` on a [`dds_context`], without rosout logging or
-/// parameter services (its parameters come from the command line and files).
+/// parameter services (its parameters come from the command line and files), with its
+/// context.
+///
+/// Keep the context and drop it after the node: `ros2_client::Node` drops its own context
+/// before its parameter-events writer, so were the node's context the last one, the DDS
+/// event loop would stop first and RustDDS would log an ERROR for that writer on every
+/// clean shutdown.
 pub fn dds_node(
     domain_id: u16,
     scope: &NetworkScope,
     namespace: &str,
     name: &str,
-) -> Result<ros2_client::Node, NodeError> {
+) -> Result<(ros2_client::Node, Context), NodeError> {
     let context = dds_context(domain_id, scope)?;
     let node_name = NodeName::new(namespace, name)
         .map_err(|e| NodeError::Name(format!("node name {namespace:?}/{name:?}: {e:?}")))?;
     let options = NodeOptions::new()
         .enable_rosout(false)
         .start_parameter_services(false);
-    context
+    let node = context
         .new_node(node_name, options)
-        .map_err(|e| NodeError::Dds(format!("node {name}: {e:?}")))
+        .map_err(|e| NodeError::Dds(format!("node {name}: {e:?}")))?;
+    Ok((node, context))
 }
 
 #[cfg(test)]

@@ -407,7 +407,8 @@ fn bad_input() {
         ..NodeParams::default()
     };
     let mut node = FootstepsNode::new(node_params, spec).expect("node");
-    let mut peer = dds_node(domain, &NetworkScope::Loopback, "/", "bad_input_peer").expect("peer");
+    let (mut peer, _peer_context) =
+        dds_node(domain, &NetworkScope::Loopback, "/", "bad_input_peer").expect("peer");
     let qos = sensor_qos();
     let cmd = subscribe::<TwistStamped>(&mut peer, "/cmd_vel", reliable_qos()).expect("probe");
 
@@ -524,6 +525,9 @@ fn cli_stop_and_errors() {
     // Closing stdin stops the node: zero three times, counters, exit 0.
     let mut node = Command::new(NODE_EXE)
         .args(["--no-cnn", "--exit-on-stdin-close", "--domain-id", &domain])
+        // As on a machine without ROS, with the node's own log filter.
+        .env_remove("ROS_DISTRO")
+        .env_remove("RUST_LOG")
         .stdin(Stdio::piped())
         .stdout(Stdio::piped())
         .stderr(log_file("node_loopback_stdin.log"))
@@ -547,6 +551,10 @@ fn cli_stop_and_errors() {
         log.contains("/cmd_vel (geometry_msgs/TwistStamped)"),
         "{log}"
     );
+    // A clean start and stop without ROS installed is quiet: no warning that ROS_DISTRO
+    // is unset, no DDS errors about writers removed after the event loop stopped.
+    assert!(!log.contains("ROS_DISTRO"), "{log}");
+    assert!(!log.contains("ERROR") && !log.contains("WARN"), "{log}");
 
     // Bad parameters are refused before any participant is created, naming the value.
     let dir = Path::new(env!("CARGO_TARGET_TMPDIR"));

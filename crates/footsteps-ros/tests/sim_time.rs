@@ -54,7 +54,8 @@ fn sim_time() {
         ..NodeParams::default()
     };
     let mut node = FootstepsNode::new(params, spec).expect("node");
-    let mut peer = dds_node(domain, &NetworkScope::Loopback, "/", "sim_time_peer").expect("peer");
+    let (mut peer, _peer_context) =
+        dds_node(domain, &NetworkScope::Loopback, "/", "sim_time_peer").expect("peer");
     let scan = advertise::<LaserScanMsg>(&mut peer, "/scan", sensor_qos()).expect("scan");
     let odom = advertise::<OdometryMsg>(&mut peer, "/odom", sensor_qos()).expect("odom");
     let clock = advertise::<Clock>(&mut peer, "/clock", sensor_qos()).expect("clock");

@@ -130,7 +130,7 @@ pub fn model_path(file: &str) -> Result<PathBuf, ModelError> {
 static FETCH_LOCK: Mutex<()> = Mutex::new(());
 
 /// Whether [`NO_FETCH_ENV`] forbids running the fetch script.
-fn fetch_forbidden() -> bool {
+pub fn fetch_forbidden() -> bool {
     std::env::var_os(NO_FETCH_ENV).is_some_and(|v| !v.is_empty() && v != "0")
 }
 

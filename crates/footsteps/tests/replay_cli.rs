@@ -160,7 +160,7 @@ fn the_follower_bootstraps_on_the_annotated_leader_in_the_excerpt() {
         .iter()
         .map(|e| e["event"].as_str().unwrap())
         .collect();
-    assert_eq!(events[0], "fusion bootstrap -> fused", "{events:?}");
+    assert_eq!(events[0], "fusion confirming -> fused", "{events:?}");
     let states = report["state_seconds"].as_object().unwrap();
     assert!(states["bootstrap"].as_f64().unwrap() > 1.0, "{states:?}");
     let text = std::fs::read_to_string(&csv).unwrap();
@@ -506,7 +506,7 @@ fn after_a_loss_the_follower_reacquires_only_by_the_front_rule() {
     );
     let starts: Vec<f64> = events
         .iter()
-        .filter(|(_, e)| e.starts_with("fusion bootstrap ->"))
+        .filter(|(_, e)| e.starts_with("fusion confirming ->"))
         .map(|(t, _)| *t)
         .collect();
     let rows: Vec<(f64, Option<(f64, f64)>)> = std::fs::read_to_string(&csv)

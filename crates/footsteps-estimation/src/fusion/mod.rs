@@ -14,12 +14,12 @@
 //!
 //! | state | meaning | leaves to | when |
 //! | --- | --- | --- | --- |
-//! | `Bootstrap` | start: waiting for the leader to stand in front | `Fused` | `bootstrap_min_matches` consecutive box–cluster agreements (camera point within `match_distance_m` of a cluster; steps without one pause the count, a gap over `bootstrap_max_gap_s` restarts it), inside the cone `bootstrap_half_angle_rad` × `bootstrap_max_range_m`, each within `gate_base_m` of the previous one and spanning ≥ `bootstrap_min_duration_s` |
+//! | `Confirming` | start: waiting for the leader to stand in front | `Fused` | `bootstrap_min_matches` consecutive box–cluster agreements (camera point within `match_distance_m` of a cluster; steps without one pause the count, a gap over `bootstrap_max_gap_s` restarts it), inside the cone `bootstrap_half_angle_rad` × `bootstrap_max_range_m`, each within `gate_base_m` of the previous one and spanning ≥ `bootstrap_min_duration_s` |
 //! | `Fused` | a cluster in the gate agrees with the camera point | `LidarOnly` / `CameraOnly` / `Coasting` | the camera point is missing or disagrees / no cluster in the gate / neither |
 //! | `LidarOnly` | a cluster in the gate, no agreeing camera point (leader outside the camera cone, no box, or a box on someone else) | `Fused` / `CameraOnly` / `Coasting` | as above |
 //! | `CameraOnly` | no cluster in the gate, the camera point is within max(`camera_gate_m`, gate) of the prediction | `Fused` / `LidarOnly` / `Coasting` | as above |
 //! | `Coasting` | neither sensor: the prediction is carried on, the gate grows by `gate_growth_m_per_s` (by `max_speed_m_s` while the track has fewer than two measurements, so no velocity yet) | any tracking state / `Lost` | a measurement in the gate / `lost_timeout_s` since the last accepted measurement |
-//! | `Lost` | the track is dropped | `Fused` | re-acquisition: the same agreement test as Bootstrap, out to `reacquire_max_range_m` |
+//! | `Lost` | the track is dropped | `Fused` | re-acquisition: the same agreement test as Confirming, out to `reacquire_max_range_m` |
 //!
 //! The camera point is the leader's box centre with depth, projected to ⟨L⟩ (see
 //! [`crate::camera`]); it is trusted only inside the gate, so a box that jumped to
@@ -82,8 +82,10 @@ pub enum FusionError {
 /// The states of the fusion FSM; see the module docs' table.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
 pub enum FusionState {
-    /// Waiting for the first box–cluster agreement in front of the robot.
-    Bootstrap,
+    /// Confirming the leader at the paper's bootstrap: waiting for enough box–cluster
+    /// agreements in front of the robot (the `bootstrap_*` parameters). Named apart from
+    /// the bootstrap itself, the seconds the leader stands before walking.
+    Confirming,
     /// Camera and LIDAR agree on the leader.
     Fused,
     /// Only a LIDAR cluster supports the track.
@@ -99,7 +101,7 @@ pub enum FusionState {
 impl FusionState {
     /// All states, in the order of [`FusionStats`]' counters.
     pub const ALL: [FusionState; 6] = [
-        FusionState::Bootstrap,
+        FusionState::Confirming,
         FusionState::Fused,
         FusionState::LidarOnly,
         FusionState::CameraOnly,
@@ -121,7 +123,7 @@ impl FusionState {
     /// A short lower-case name for reports.
     pub fn name(self) -> &'static str {
         match self {
-            FusionState::Bootstrap => "bootstrap",
+            FusionState::Confirming => "confirming",
             FusionState::Fused => "fused",
             FusionState::LidarOnly => "lidar_only",
             FusionState::CameraOnly => "camera_only",
@@ -269,7 +271,7 @@ struct Other {
 /// The most other people tracked at once; more are not followed (bounded memory).
 const MAX_OTHERS: usize = 32;
 
-/// A candidate being confirmed in Bootstrap or after Lost.
+/// A candidate being confirmed in Confirming or after Lost.
 #[derive(Debug, Clone, Copy, PartialEq)]
 struct Candidate {
     position: Point2,
@@ -294,12 +296,12 @@ pub struct LeaderFusion {
 }
 
 impl LeaderFusion {
-    /// A state machine in Bootstrap.
+    /// A state machine in Confirming.
     pub fn new(params: FusionParams) -> Result<Self, FusionError> {
         params.validate()?;
         Ok(Self {
             params,
-            state: FusionState::Bootstrap,
+            state: FusionState::Confirming,
             track: None,
             candidate: None,
             reappearing: None,
@@ -331,7 +333,7 @@ impl LeaderFusion {
     }
 
     /// Elects the leader at `point_in_lidar` directly (an external bootstrap, e.g. an
-    /// operator's choice or an annotated start), skipping Bootstrap: the state becomes
+    /// operator's choice or an annotated start), skipping Confirming: the state becomes
     /// `LidarOnly`. The point is in the frame of the scan at `stamp`, which becomes the
     /// frame of the next step's `prev_lidar_from_lidar`.
     pub fn start_at(
@@ -421,7 +423,7 @@ impl LeaderFusion {
         Ok(out)
     }
 
-    /// Bootstrap / Lost: confirm a box–cluster agreement over several steps.
+    /// Confirming / Lost: confirm a box–cluster agreement over several steps.
     fn acquire_step(
         &mut self,
         lidar_from_prev: Pose2,

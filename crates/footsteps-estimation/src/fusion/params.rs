@@ -5,13 +5,13 @@ use super::FusionError;
 /// seen at 5–20 Hz by a 2D LIDAR and a camera whose depth is good to ~10 cm.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct FusionParams {
-    /// Consecutive box–cluster agreements needed to elect the leader in Bootstrap (and to
+    /// Consecutive box–cluster agreements needed to elect the leader in Confirming (and to
     /// re-acquire after Lost), default 5. Raise it in crowded starts.
     pub bootstrap_min_matches: usize,
     /// Shortest time (s) the agreements must span, default 0.5. The paper's leader stands
     /// in front for ≈5 s, so even 2 s is safe; shorter starts tracking sooner.
     pub bootstrap_min_duration_s: f64,
-    /// Longest time (s) without an agreement before the Bootstrap count restarts,
+    /// Longest time (s) without an agreement before the Confirming count restarts,
     /// default 0.3: long enough to bridge a scan without a camera frame (camera and LIDAR
     /// run at different rates), short enough that a different person is not counted on.
     pub bootstrap_max_gap_s: f64,

@@ -36,7 +36,7 @@ fn moving(
 fn bootstrapped(leader: Point2) -> (LeaderFusion, f64) {
     let mut fsm = LeaderFusion::new(FusionParams::default()).unwrap();
     let mut secs = 0.0;
-    while fsm.state() == FusionState::Bootstrap {
+    while fsm.state() == FusionState::Confirming {
         still(
             &mut fsm,
             secs,
@@ -61,7 +61,7 @@ fn bootstrap_elects_the_cluster_matching_the_box_after_enough_agreements() {
             &clusters,
             Some(leader + Point2::new(0.2, 0.0)),
         );
-        assert_eq!(out.state, FusionState::Bootstrap, "step {k}");
+        assert_eq!(out.state, FusionState::Confirming, "step {k}");
     }
     let out = still(
         &mut fsm,
@@ -81,7 +81,7 @@ fn bootstrap_ignores_people_outside_the_front_cone_and_restarts_on_a_gap() {
     for k in 0..20 {
         assert_eq!(
             still(&mut fsm, 0.1 * k as f64, &[side], Some(side)).state,
-            FusionState::Bootstrap
+            FusionState::Confirming
         );
     }
     let leader = Point2::new(2.0, 0.0);
@@ -95,7 +95,7 @@ fn bootstrap_ignores_people_outside_the_front_cone_and_restarts_on_a_gap() {
     }
     for k in 30..35 {
         let out = still(&mut fsm, 0.1 * k as f64, &[leader], Some(leader));
-        assert_eq!(out.state, FusionState::Bootstrap);
+        assert_eq!(out.state, FusionState::Confirming);
     }
     assert_eq!(
         still(&mut fsm, 3.5, &[leader], Some(leader)).state,
@@ -298,7 +298,7 @@ fn time_in_each_state_adds_up_to_the_elapsed_time() {
     let last = secs - 0.1;
     assert!((stats.total_seconds() - last).abs() < 1e-6, "{stats:?}");
     assert!(
-        (stats.seconds_in(FusionState::Bootstrap) - 0.5).abs() < 1e-6,
+        (stats.seconds_in(FusionState::Confirming) - 0.5).abs() < 1e-6,
         "{stats:?}"
     );
     assert!(
@@ -395,7 +395,7 @@ fn a_lost_leader_is_reacquired_farther_away_than_a_bootstrap_elects() {
     for k in 0..20 {
         still(&mut fresh, 0.1 * k as f64, &[far], Some(far));
     }
-    assert_eq!(fresh.state(), FusionState::Bootstrap);
+    assert_eq!(fresh.state(), FusionState::Confirming);
 
     let (mut fsm, mut secs) = bootstrapped(Point2::new(1.5, 0.0));
     while fsm.state() != FusionState::Lost {
@@ -537,7 +537,7 @@ fn a_bystander_seen_beside_the_leader_is_not_taken_for_the_hidden_leader() {
         let mut fsm = LeaderFusion::new(params).unwrap();
         let mut secs = 0.0;
         let start = Point2::new(2.0, 0.0);
-        while fsm.state() == FusionState::Bootstrap {
+        while fsm.state() == FusionState::Confirming {
             still(&mut fsm, secs, &[start], Some(start));
             secs += 0.1;
             assert!(secs < 2.0, "bootstrap never finished");

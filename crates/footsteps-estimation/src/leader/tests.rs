@@ -199,7 +199,7 @@ fn stale_camera_points_are_not_fused() {
     let update = tr
         .on_scan(&scan_with_legs(t(1.0), &person(Point2::new(1.5, 0.0))))
         .unwrap();
-    assert_eq!(update.fusion.state, FusionState::Bootstrap);
+    assert_eq!(update.fusion.state, FusionState::Confirming);
     assert_eq!(tr.stale_camera_points(), 1);
 }
 

@@ -309,7 +309,7 @@ impl PeopleTracker {
             agreement: None,
             last_stamp: None,
             last_camera_stamp: None,
-            state: FusionState::Bootstrap,
+            state: FusionState::Confirming,
             leader: None,
             stats: FusionStats::default(),
         })
@@ -661,7 +661,7 @@ impl PeopleTracker {
         let leader_confirmed =
             leader.filter(|id| self.tracks.iter().any(|t| t.id == *id && t.confirmed));
         let state = if !self.belief.elected() {
-            FusionState::Bootstrap
+            FusionState::Confirming
         } else if let Some(id) = leader_confirmed {
             let lidar = lidar_hit.iter().any(|(t, _)| *t == id);
             // A camera frame counts until it ages out: camera and LIDAR run at their own

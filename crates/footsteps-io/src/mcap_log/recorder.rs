@@ -141,6 +141,9 @@ pub struct RecorderConfig {
 pub struct RecordingSummary {
     /// Messages written.
     pub messages: u64,
+    /// Colour and depth images written (0 without `record_images` or without camera
+    /// frames).
+    pub images: u64,
 }
 
 /// Records a run into an MCAP file. Methods take footsteps types and write the matching
@@ -153,6 +156,7 @@ pub struct Recorder {
     static_written: bool,
     /// The latest odometry pose `odom_from_robot`, for `fixed → odom`.
     last_odom: Option<Pose2>,
+    images: u64,
 }
 
 /// Rotation matrix to quaternion.
@@ -174,6 +178,7 @@ impl Recorder {
             config,
             static_written: false,
             last_odom: None,
+            images: 0,
         })
     }
 
@@ -419,6 +424,7 @@ impl Recorder {
                 frame.stamp,
                 &Image::from_depth(frame.stamp, &cam, &frame.depth),
             )?;
+            self.images += 2;
         }
         Ok(())
     }
@@ -437,7 +443,10 @@ impl Recorder {
     pub fn finish(self) -> Result<RecordingSummary, McapLogError> {
         let messages = self.writer.message_count();
         self.writer.finish()?;
-        Ok(RecordingSummary { messages })
+        Ok(RecordingSummary {
+            messages,
+            images: self.images,
+        })
     }
 }
 

@@ -99,7 +99,8 @@ impl RustDdsTransport {
     /// A player node on `domain` within `scope`, subscribing `/cmd_vel` as TwistStamped
     /// (`stamped`) or Twist.
     pub fn new(domain: u16, scope: &NetworkScope, topics: &TopicNames, stamped: bool) -> Self {
-        let mut node = dds_node(domain, scope, "/", "footsteps_player").expect("player node");
+        let (mut node, _context) =
+            dds_node(domain, scope, "/", "footsteps_player").expect("player node");
         let sensor = sensor_qos();
         let cmd = if stamped {
             CmdSubscription::Stamped(

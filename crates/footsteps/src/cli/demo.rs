@@ -95,7 +95,7 @@ pub fn load_identifier(
     let missing =
         footsteps_vision::models::model_path(footsteps_vision::models::EMBEDDER_FILE).is_err();
     if missing {
-        if !quiet {
+        if !quiet && !footsteps_vision::models::fetch_forbidden() {
             eprintln!(
                 "footsteps: the model files are missing; fetching them with {}",
                 footsteps_vision::models::FETCH_COMMAND
@@ -178,8 +178,12 @@ pub fn run(args: DemoArgs) -> anyhow::Result<()> {
     }
     drop(recorder_on_interrupt);
     if let (Some(r), Some(path)) = (recorder, &args.record) {
-        r.finish()
+        let summary = r
+            .finish()
             .with_context(|| format!("writing the recording {}", path.display()))?;
+        if let Some(w) = super::recording::images_warning(args.record_images, &summary, path) {
+            eprintln!("{w}");
+        }
         if !args.json {
             println!("recording     {}", path.display());
         }

@@ -12,6 +12,7 @@ pub mod node;
 pub mod parallel;
 pub mod path;
 pub mod progress;
+pub mod recording;
 pub mod reid;
 pub mod repeat;
 pub mod replay;

@@ -1135,8 +1135,12 @@ fn replay(bag_path: &Path, args: &ReplayArgs) -> anyhow::Result<ReplayReport> {
     drop(recorder_on_interrupt);
     let recording = match (recorder, &args.record) {
         (Some(r), Some(path)) => {
-            r.finish()
+            let summary = r
+                .finish()
                 .with_context(|| format!("writing the recording {}", path.display()))?;
+            if let Some(w) = super::recording::images_warning(args.record_images, &summary, path) {
+                eprintln!("{w}");
+            }
             Some(path.clone())
         }
         _ => None,

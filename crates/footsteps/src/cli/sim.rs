@@ -469,8 +469,12 @@ pub fn simulate(args: &SimArgs) -> anyhow::Result<RunSummary> {
     drop(recorder_on_interrupt);
     let recording = match (sink.recorder.take(), &args.record) {
         (Some(r), Some(path)) => {
-            r.finish()
+            let summary = r
+                .finish()
                 .with_context(|| format!("writing the recording {}", path.display()))?;
+            if let Some(w) = super::recording::images_warning(args.record_images, &summary, path) {
+                eprintln!("{w}");
+            }
             Some(path.clone())
         }
         _ => None,

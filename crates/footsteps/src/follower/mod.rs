@@ -185,7 +185,7 @@ impl Follower {
             last_odom: None,
             world_from_robot_at_scan: world_from_robot,
             state: FollowerState::Bootstrap,
-            fusion_state: FusionState::Bootstrap,
+            fusion_state: FusionState::Confirming,
             people_frames: 0,
             path_clock: None,
             path_last: None,
@@ -572,7 +572,7 @@ impl Follower {
         // run between detection steps; the geometric gate around the filter's prior plays
         // its part, and the CNN runs every `detect_every` frames as in the paper.
         self.people_frames += 1;
-        let detection_step = self.fusion_state == FusionState::Bootstrap
+        let detection_step = self.fusion_state == FusionState::Confirming
             || self.fusion_state == FusionState::Lost
             || prior_in_lidar.is_none()
             || (self.people_frames - 1).is_multiple_of(self.params.identifier.detect_every.max(1));
@@ -678,7 +678,7 @@ impl Follower {
             .iter()
             .filter_map(|o| o.depth_m.filter(|_| o.bbox.is_valid()).map(|d| (o.bbox, d)));
         match prior_in_lidar {
-            None if self.fusion_state == FusionState::Bootstrap => {
+            None if self.fusion_state == FusionState::Confirming => {
                 usable.max_by(|a, b| a.0.area().total_cmp(&b.0.area()))
             }
             // Lost: the person nearest where the leader, last seen walking, has got to

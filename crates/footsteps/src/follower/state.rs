@@ -31,7 +31,7 @@ impl FollowerState {
         if motion == MotionState::Fault {
             return Self::Fault;
         }
-        if fusion == FusionState::Bootstrap {
+        if fusion == FusionState::Confirming {
             return Self::Bootstrap;
         }
         if matches!(motion, MotionState::Blocked | MotionState::Slowing) {

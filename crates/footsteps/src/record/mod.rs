@@ -262,7 +262,10 @@ impl RunRecorder {
         }
         match taken {
             Some(recorder) => recorder.finish(),
-            None => Ok(RecordingSummary { messages: 0 }),
+            None => Ok(RecordingSummary {
+                messages: 0,
+                images: 0,
+            }),
         }
     }
 }

@@ -371,7 +371,7 @@ pub fn run_pipeline_observed(
     }
     let stats = follower.tracker().fusion_stats();
     let fusion_seconds = [
-        FusionState::Bootstrap,
+        FusionState::Confirming,
         FusionState::Fused,
         FusionState::LidarOnly,
         FusionState::CameraOnly,
@@ -450,14 +450,14 @@ mod tests {
 
     #[test]
     fn only_a_track_after_a_loss_is_a_reacquisition() {
-        use FusionState::{Bootstrap, Coasting, Fused, LidarOnly, Lost};
+        use FusionState::{Coasting, Confirming, Fused, LidarOnly, Lost};
         let mut marks = EventMarks::default();
         let events = [
-            fusion(5.0, Bootstrap, Fused),
+            fusion(5.0, Confirming, Fused),
             fusion(9.0, Fused, Coasting),
             fusion(10.0, Coasting, Lost),
-            fusion(11.0, Lost, Bootstrap),
-            fusion(12.5, Bootstrap, LidarOnly),
+            fusion(11.0, Lost, Confirming),
+            fusion(12.5, Confirming, LidarOnly),
             fusion(13.0, LidarOnly, Fused),
         ];
         let marked: Vec<(f64, RunEventKind)> = events

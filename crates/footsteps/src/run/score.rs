@@ -245,7 +245,7 @@ impl Scorer {
             timings: BTreeMap::new(),
             cpu_timings: BTreeMap::new(),
             last_t: 0.0,
-            fusion: footsteps_estimation::fusion::FusionState::Bootstrap,
+            fusion: footsteps_estimation::fusion::FusionState::Confirming,
             taught_m: 0.0,
             walked_m: 0.0,
         }
