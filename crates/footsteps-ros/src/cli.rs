@@ -26,7 +26,16 @@ use footsteps_vision::track::TrackerKind;
 /// unless --network-interface names interfaces). ROS arguments (`--ros-args -r from:=to
 /// -p name:=value --params-file FILE.yaml`) are accepted after the flags.
 #[derive(Debug, Parser)]
-#[command(name = "footsteps node", version, about, long_about = None)]
+#[command(
+    name = "footsteps node",
+    version,
+    about,
+    long_about = None,
+    after_help = "ROS arguments, after the flags: --ros-args [-r FROM:=TO]… [-p NAME:=VALUE]… \
+                  [--params-file FILE.yaml]… (`-r __node:=NAME`, `-r __ns:=/NS`). Every flag \
+                  has a parameter of the same name without dashes; flags win over -p, which \
+                  wins over --params-file, which wins over --config."
+)]
 pub struct NodeArgs {
     /// Robot config file (TOML; default: the built-in defaults of `config/robot.toml`).
     #[arg(long)]

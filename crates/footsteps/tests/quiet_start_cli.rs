@@ -71,4 +71,18 @@ fn the_fusion_confirming_the_leader_is_not_called_the_bootstrap() {
     let fusion = report["fusion_seconds"].as_object().unwrap();
     assert!(fusion.contains_key("confirming"), "{fusion:?}");
     assert!(!fusion.contains_key("bootstrap"), "{fusion:?}");
+    // Both state tables list every state, those never entered with 0 s.
+    let states = report["state_seconds"].as_object().unwrap();
+    for state in [
+        "bootstrap",
+        "following",
+        "lidar_only",
+        "lost",
+        "obstacle_stop",
+        "alarm",
+        "fault",
+    ] {
+        assert!(states.contains_key(state), "{state} missing: {states:?}");
+    }
+    assert_eq!(fusion.len(), 6, "{fusion:?}");
 }

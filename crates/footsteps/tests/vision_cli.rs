@@ -766,3 +766,32 @@ fn track_refuses_zero_size_and_out_of_frame_boxes_and_empty_folders() {
     let stderr = failure(&["track", "--tracker", "meanshift", s(&seq)]);
     assert!(stderr.contains("meanshift"), "{stderr}");
 }
+
+#[test]
+fn every_shipped_tracking_sequence_runs_without_an_init_flag() {
+    let root = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../testdata/track");
+    let mut sequences = 0;
+    for entry in std::fs::read_dir(&root).unwrap() {
+        let dir = entry.unwrap().path();
+        if !dir.is_dir() {
+            continue;
+        }
+        sequences += 1;
+        let out = Command::new(env!("CARGO_BIN_EXE_footsteps"))
+            .args(["track", "--tracker", "mosse", "--json"])
+            .arg(&dir)
+            .output()
+            .unwrap();
+        assert!(
+            out.status.success(),
+            "{}: {}",
+            dir.display(),
+            String::from_utf8_lossy(&out.stderr)
+        );
+    }
+    assert!(
+        sequences >= 2,
+        "{sequences} sequences in {}",
+        root.display()
+    );
+}

@@ -177,6 +177,7 @@ pub fn run(args: DemoArgs) -> anyhow::Result<()> {
         bar.finish_and_clear();
     }
     drop(recorder_on_interrupt);
+    let recording = args.record.clone().filter(|_| recorder.is_some());
     if let (Some(r), Some(path)) = (recorder, &args.record) {
         let summary = r
             .finish()
@@ -190,7 +191,13 @@ pub fn run(args: DemoArgs) -> anyhow::Result<()> {
     }
     let written = write_figures(&args.out, &scenario, Some(&scenario.map), &run)?;
     if args.json {
-        println!("{}", serde_json::to_string_pretty(&run.report)?);
+        let report = DemoJson {
+            report: &run.report,
+            recognition: recognition_name(cnn),
+            recording,
+            figures: written,
+        };
+        println!("{}", serde_json::to_string_pretty(&report)?);
     } else {
         print_report(&run, cnn);
         for f in written {
@@ -198,6 +205,19 @@ pub fn run(args: DemoArgs) -> anyhow::Result<()> {
         }
     }
     Ok(())
+}
+
+/// `demo --json`: the run report with what ran and what was written.
+#[derive(serde::Serialize)]
+struct DemoJson<'a> {
+    #[serde(flatten)]
+    report: &'a footsteps::run::RunReport,
+    /// `cnn` or `geometric`: the recognition that ran.
+    recognition: &'static str,
+    /// The MCAP written with `--record`, or null.
+    recording: Option<PathBuf>,
+    /// The figures written.
+    figures: Vec<PathBuf>,
 }
 
 /// A progress bar on stderr when it is a terminal and output is for people.

@@ -26,6 +26,17 @@ pub enum FollowerState {
 }
 
 impl FollowerState {
+    /// Every state, in the order above (reports list each, those never entered with 0 s).
+    pub const ALL: [FollowerState; 7] = [
+        Self::Bootstrap,
+        Self::Following,
+        Self::LidarOnly,
+        Self::Lost,
+        Self::ObstacleStop,
+        Self::Alarm,
+        Self::Fault,
+    ];
+
     /// Combines the estimator's and the controller's states; the most safety-relevant wins.
     pub fn derive(fusion: FusionState, motion: MotionState, alarm: bool) -> Self {
         if motion == MotionState::Fault {

@@ -459,6 +459,11 @@ impl Scorer {
             .state_seconds
             .entry(self.state.name().to_string())
             .or_default() += simulated_s - self.state_since;
+        for state in FollowerState::ALL {
+            self.state_seconds
+                .entry(state.name().to_string())
+                .or_insert(0.0);
+        }
         if self.identity.scans_with_estimate > 0 {
             self.identity.leader_error_rms_m =
                 (self.leader_sq_sum / self.identity.scans_with_estimate as f64).sqrt();
