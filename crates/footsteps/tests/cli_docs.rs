@@ -234,6 +234,19 @@ fn the_documented_report_keys_are_the_printed_ones() {
         &documented_keys(&doc, "`footsteps replay`"),
         &replay,
     );
+    let synth = repo("testdata/track/synth");
+    let track = json_keys(&[
+        "track",
+        synth.to_str().unwrap(),
+        "--tracker",
+        "mosse",
+        "--json",
+    ]);
+    assert_same_keys(
+        "track --json",
+        &documented_keys(&doc, "`footsteps path`"),
+        &track,
+    );
     std::fs::remove_dir_all(&dir).ok();
 }
 

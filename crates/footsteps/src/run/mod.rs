@@ -495,7 +495,7 @@ mod tests {
         let door = r
             .expected
             .iter()
-            .find(|e| e.kind == "ObstacleBlocksPath")
+            .find(|e| e.kind == "obstacle_blocks_path")
             .unwrap();
         assert!(
             run.traces
