@@ -32,17 +32,26 @@ pub enum ConfigError {
         message: String,
     },
     /// A value is outside its domain.
-    #[error("{file}: `{key}` = {value}: {reason}")]
+    #[error("{file}: {} = {value}: {reason}", as_written(key))]
     Value {
         /// The file.
         file: String,
-        /// The dotted key.
+        /// The dotted key (`path.loess_neighbours`).
         key: String,
         /// The value.
         value: String,
         /// The rule it breaks.
         reason: &'static str,
     },
+}
+
+/// A dotted key as the config file writes it: `path.loess_neighbours` is the key
+/// `loess_neighbours` under `[path]`.
+fn as_written(key: &str) -> String {
+    match key.split_once('.') {
+        Some((section, rest)) => format!("[{section}] {rest}"),
+        None => key.to_string(),
+    }
 }
 
 /// Fastest a config may let the robot drive (m/s): faster than anyone jogs beside a
@@ -54,8 +63,9 @@ pub const MAX_TURN_RATE_RAD_S: f64 = std::f64::consts::TAU;
 pub const MAX_ACCEL_M_S2: f64 = 9.81;
 /// Most camera frames between two detections: 10 s at 30 fps.
 pub const MAX_DETECT_EVERY: usize = 300;
-/// Most neighbours of the live LOESS window: 25 m of walk at the recorder's 5 cm.
-pub const MAX_LOESS_NEIGHBOURS: usize = 500;
+/// Most neighbours of a live LOESS fit: the follower's refitted window of 60 samples
+/// (3 m of walk at the recorder's 5 cm), which every fit must lie in.
+pub const MAX_LOESS_NEIGHBOURS: usize = 60;
 /// Finest and coarsest waypoint spacing of the path (m): below the leader's step noise
 /// a spline chases noise (and the scan cost grows as 1/spacing), above it misses turns.
 pub const WAYPOINT_SPACING_RANGE_M: (f64, f64) = (0.05, 2.0);
@@ -469,7 +479,7 @@ impl RobotConfig {
             return Err(bad(
                 "path.loess_neighbours",
                 p.loess_neighbours.to_string(),
-                "must be from 3 to 500 (MAX_LOESS_NEIGHBOURS: 25 m of walk at the recorder's 5 cm)",
+                "must be from 3 to 60 (MAX_LOESS_NEIGHBOURS: each fit lies in the live LOESS window of 60 samples, 3 m of walk at the recorder's 5 cm)",
             ));
         }
         params.path.loess.neighbours = p.loess_neighbours;
@@ -564,25 +574,25 @@ mod tests {
             RobotConfig::from_toml_str("[limits]\nmax_speed_m_s = -1.0\n", "robot.toml").unwrap();
         let err = cfg.to_params("robot.toml").unwrap_err().to_string();
         assert!(
-            err.contains("limits.max_speed_m_s") && err.contains("-1"),
+            err.contains("[limits] max_speed_m_s") && err.contains("-1"),
             "{err}"
         );
         let cfg =
             RobotConfig::from_toml_str("[following]\nsearch_turn_max_rad = 4\n", "robot.toml")
                 .unwrap();
         let err = cfg.to_params("robot.toml").unwrap_err().to_string();
-        assert!(err.contains("following.search_turn_max_rad"), "{err}");
+        assert!(err.contains("[following] search_turn_max_rad"), "{err}");
         let cfg = RobotConfig::from_toml_str("[following]\nalarm_hidden_s = inf\n", "robot.toml")
             .unwrap();
         let err = cfg.to_params("robot.toml").unwrap_err().to_string();
         assert!(
-            err.contains("following.alarm_hidden_s") && err.contains("inf"),
+            err.contains("[following] alarm_hidden_s") && err.contains("inf"),
             "{err}"
         );
         let cfg = RobotConfig::from_toml_str("[safety]\nttc_stop_s = 3.0\n", "robot.toml").unwrap();
         let err = cfg.to_params("robot.toml").unwrap_err().to_string();
         assert!(
-            err.contains("safety.ttc_stop_s") && err.contains("ttc_slow_s"),
+            err.contains("[safety] ttc_stop_s") && err.contains("ttc_slow_s"),
             "{err}"
         );
         let cfg =
@@ -605,7 +615,7 @@ mod tests {
             cfg.to_params("robot.toml")
                 .unwrap_err()
                 .to_string()
-                .contains("recognition.mode")
+                .contains("[recognition] mode")
         );
         let cfg = RobotConfig::from_toml_str(
             "[recognition]\nembedder_input_px = [96, 150]\n",
@@ -614,7 +624,7 @@ mod tests {
         .unwrap();
         let err = cfg.to_params("robot.toml").unwrap_err().to_string();
         assert!(
-            err.contains("recognition.embedder_input_px") && err.contains("150 (height)"),
+            err.contains("[recognition] embedder_input_px") && err.contains("150 (height)"),
             "{err}"
         );
         let cfg = RobotConfig::from_toml_str(
@@ -636,14 +646,14 @@ mod tests {
             RobotConfig::from_toml_str("[recognition]\nengine = \"cuda\"\n", "robot.toml").unwrap();
         let err = cfg.to_params("robot.toml").unwrap_err().to_string();
         assert!(
-            err.contains("recognition.engine") && err.contains("cuda"),
+            err.contains("[recognition] engine") && err.contains("cuda"),
             "{err}"
         );
         let cfg =
             RobotConfig::from_toml_str("[lidar]\nleg_radius_m = 0.2\n", "robot.toml").unwrap();
         let err = cfg.to_params("robot.toml").unwrap_err().to_string();
         assert!(
-            err.contains("lidar.leg_radius_m") && err.contains("0.2"),
+            err.contains("[lidar] leg_radius_m") && err.contains("0.2"),
             "{err}"
         );
         let cfg =
@@ -661,12 +671,12 @@ mod tests {
                 .unwrap();
             let err = cfg.to_params("robot.toml").unwrap_err().to_string();
             let key = bad_lidar.split(' ').next().unwrap();
-            assert!(err.contains(&format!("lidar.{key}")), "{err}");
+            assert!(err.contains(&format!("[lidar] {key}")), "{err}");
         }
         let cfg = RobotConfig::from_toml_str("[path]\nbridge_heading_wait_s = 0\n", "robot.toml")
             .unwrap();
         let err = cfg.to_params("robot.toml").unwrap_err().to_string();
-        assert!(err.contains("path.bridge_heading_wait_s"), "{err}");
+        assert!(err.contains("[path] bridge_heading_wait_s"), "{err}");
         let cfg =
             RobotConfig::from_toml_str("[mounting]\ncamera_pitch_down_rad = nan\n", "robot.toml")
                 .unwrap();
@@ -675,6 +685,29 @@ mod tests {
                 .unwrap_err()
                 .to_string()
                 .contains("camera_pitch_down_rad")
+        );
+    }
+
+    #[test]
+    fn loess_neighbours_up_to_the_window_build_a_path_reconstructor() {
+        let window = FollowerParams::default().path.loess.window;
+        assert_eq!(MAX_LOESS_NEIGHBOURS, window);
+        let cfg = RobotConfig::from_toml_str(
+            &format!("[path]\nloess_neighbours = {window}\n"),
+            "robot.toml",
+        )
+        .unwrap();
+        let params = cfg.to_params("robot.toml").unwrap();
+        footsteps_path::PathReconstructor::new(params.path).unwrap();
+        let cfg = RobotConfig::from_toml_str(
+            &format!("[path]\nloess_neighbours = {}\n", window + 1),
+            "robot.toml",
+        )
+        .unwrap();
+        let err = cfg.to_params("robot.toml").unwrap_err().to_string();
+        assert!(
+            err.contains("robot.toml: [path] loess_neighbours = 61: must be from 3 to 60"),
+            "{err}"
         );
     }
 }

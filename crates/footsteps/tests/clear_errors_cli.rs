@@ -1,0 +1,70 @@
+//! Bad inputs get errors a user can act on: each names the file, the key as the file
+//! writes it, the value and what is allowed, and the command exits non-zero without a
+//! panic (issue 23 item 12).
+#![allow(clippy::unwrap_used)]
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn scratch() -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("footsteps-clear-errors-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+fn repo(relative: &str) -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("../..")
+        .join(relative)
+}
+
+fn footsteps(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_footsteps"))
+        .args(args)
+        .env("RUST_BACKTRACE", "0")
+        .env("FOOTSTEPS_NO_FETCH", "1")
+        .output()
+        .unwrap()
+}
+
+/// The command failed cleanly and its stderr holds every one of `parts`; returns stderr.
+fn fails_naming(out: &Output, parts: &[&str]) -> String {
+    let stderr = String::from_utf8_lossy(&out.stderr).into_owned();
+    assert!(!out.status.success(), "succeeded: {stderr}");
+    assert_eq!(out.status.code(), Some(1), "{stderr}");
+    assert!(!stderr.contains("panicked"), "{stderr}");
+    for part in parts {
+        assert!(stderr.contains(part), "no {part:?} in: {stderr}");
+    }
+    stderr
+}
+
+fn s(path: &Path) -> &str {
+    path.to_str().unwrap()
+}
+
+#[test]
+fn loess_neighbours_beyond_the_window_names_the_file_key_value_and_bound() {
+    let dir = scratch();
+    let config = dir.join("loess.toml");
+    std::fs::write(&config, "[path]\nloess_neighbours = 100\n").unwrap();
+    let out = footsteps(&[
+        "demo",
+        "--no-cnn",
+        "--config",
+        s(&config),
+        "--scenario",
+        s(&repo("scenarios/e_long_stop.toml")),
+        "--out",
+        s(&dir.join("loess-out")),
+    ]);
+    let stderr = fails_naming(
+        &out,
+        &[
+            s(&config),
+            "[path] loess_neighbours = 100",
+            "must be from 3 to 60",
+        ],
+    );
+    assert!(!stderr.contains("parameter window"), "{stderr}");
+}
