@@ -68,3 +68,46 @@ fn loess_neighbours_beyond_the_window_names_the_file_key_value_and_bound() {
     );
     assert!(!stderr.contains("parameter window"), "{stderr}");
 }
+
+/// A scenario on a map with one short wall behind the robot: nothing bounds the walk.
+fn write_open_scenario(dir: &Path) -> PathBuf {
+    std::fs::write(
+        dir.join("open.toml"),
+        "name = \"open\"\n[[wall]]\npoints = [[-2.0, -3.0], [-2.0, 3.0]]\n",
+    )
+    .unwrap();
+    let scenario = dir.join("open_scenario.toml");
+    std::fs::write(
+        &scenario,
+        "name = \"open_scenario\"\nmap = \"open.toml\"\nduration_s = 30.0\n\
+         [leader]\nroute = [{ to = [8.0, 0.0] }]\n",
+    )
+    .unwrap();
+    scenario
+}
+
+#[test]
+fn a_bad_leader_bootstrap_names_bootstrap_s() {
+    let dir = scratch();
+    write_open_scenario(&dir);
+    let scenario = dir.join("bootstrap.toml");
+    std::fs::write(
+        &scenario,
+        "name = \"bootstrap\"\nmap = \"open.toml\"\nduration_s = 30.0\n\
+         [leader]\nbootstrap_s = -2.5\nroute = [{ to = [8.0, 0.0] }]\n",
+    )
+    .unwrap();
+    let out = footsteps(&[
+        "demo",
+        "--no-cnn",
+        "--scenario",
+        s(&scenario),
+        "--out",
+        s(&dir.join("bootstrap-out")),
+    ]);
+    let stderr = fails_naming(
+        &out,
+        &[s(&scenario), "leader.bootstrap_s", "-2.5", "non-negative"],
+    );
+    assert!(!stderr.contains("start_time_s"), "{stderr}");
+}

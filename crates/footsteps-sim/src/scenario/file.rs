@@ -572,14 +572,17 @@ fn check_route_clearance(
     Ok(())
 }
 
+/// Checks a person; `start_key` is the key the file sets `start_time_s` with (the
+/// leader's is `leader.bootstrap_s`: they start walking when the bootstrap ends).
 fn validate_person(
     file: &Path,
     field: &str,
+    start_key: &str,
     p: &PersonSpec,
     bank: &AppearanceBank,
     map: &SimMap,
 ) -> Result<(), SimError> {
-    check_non_negative(file, &format!("{field}.start_time_s"), p.start_time_s)?;
+    check_non_negative(file, start_key, p.start_time_s)?;
     if let Some(reaction_s) = p.alarm_reaction_s {
         check_non_negative(file, &format!("{field}.alarm_reaction_s"), reaction_s)?;
     }
@@ -757,9 +760,18 @@ pub(super) fn validate(s: &Scenario) -> Result<(), SimError> {
             "the leader needs at least one waypoint",
         ));
     }
-    validate_person(file, "leader", &s.leader, &s.appearance, &s.map)?;
+    validate_person(
+        file,
+        "leader",
+        "leader.bootstrap_s",
+        &s.leader,
+        &s.appearance,
+        &s.map,
+    )?;
     for (i, p) in s.pedestrians.iter().enumerate() {
-        validate_person(file, &format!("pedestrian[{i}]"), p, &s.appearance, &s.map)?;
+        let field = format!("pedestrian[{i}]");
+        let start_key = format!("{field}.start_time_s");
+        validate_person(file, &field, &start_key, p, &s.appearance, &s.map)?;
     }
     for (i, o) in s.obstacles.iter().enumerate() {
         let field = format!("obstacle[{i}]");
