@@ -55,8 +55,8 @@ pub use person::{Behaviour, Footstep, PersonId, PersonTruth, WalkerParams, Waypo
 pub use raycast::BeamFan;
 pub use robot::{Footprint, RobotParams};
 pub use scenario::{
-    ExpectedEvent, ExpectedKind, ObstacleShape, ObstacleSpec, PersonSpec, RobotSpec, Scenario,
-    ScenarioKind,
+    ExpectedEvent, ExpectedKind, MAX_DURATION_S, ObstacleShape, ObstacleSpec, PersonSpec,
+    RobotSpec, Scenario, ScenarioKind,
 };
 pub use sensors::{
     CameraParams, CameraTruth, LidarParams, ObservationLabel, ObservationSource, OdometryParams,

@@ -3,6 +3,8 @@
 //! panic (issue 23 item 12).
 #![allow(clippy::unwrap_used)]
 
+use footsteps_core::{Frame, Timestamp};
+use footsteps_path::{ClothoidPath, ClothoidSegment, PathFile, PathMetadata};
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
@@ -110,4 +112,54 @@ fn a_bad_leader_bootstrap_names_bootstrap_s() {
         &[s(&scenario), "leader.bootstrap_s", "-2.5", "non-negative"],
     );
     assert!(!stderr.contains("start_time_s"), "{stderr}");
+}
+
+/// A path file with a 5 m straight and then a 1e9 m one, in the world of `open.toml`.
+fn write_long_path(dir: &Path) -> PathBuf {
+    let straight = |x0: f64, length: f64| ClothoidSegment {
+        x0,
+        y0: 0.0,
+        theta0: 0.0,
+        kappa0: 0.0,
+        dkappa: 0.0,
+        length,
+    };
+    let path = ClothoidPath::new(vec![straight(0.0, 5.0), straight(5.0, 1e9)]).unwrap();
+    let metadata = PathMetadata {
+        frame: Frame::World,
+        recorded_at: Timestamp::ZERO,
+        map_id: Some("open".into()),
+    };
+    let file = dir.join("long.json");
+    PathFile { metadata, path }.save(&file).unwrap();
+    file
+}
+
+#[test]
+fn a_path_segment_too_long_to_repeat_is_blamed_not_the_scenario_duration() {
+    let dir = scratch();
+    let path_file = write_long_path(&dir);
+    let scenario = write_open_scenario(&dir);
+    let out = footsteps(&["repeat", s(&path_file), "--scenario", s(&scenario)]);
+    let stderr = fails_naming(
+        &out,
+        &[
+            s(&path_file),
+            "segments[1].length = 1000000000 m",
+            "at most 25914 m",
+            "--duration",
+        ],
+    );
+    assert!(!stderr.contains("duration_s"), "{stderr}");
+    // A time limit past a day is the flag's fault, not the scenario's.
+    let out = footsteps(&[
+        "repeat",
+        s(&path_file),
+        "--scenario",
+        s(&scenario),
+        "--duration",
+        "1e9",
+    ]);
+    let stderr = fails_naming(&out, &["--duration 1000000000", "at most a day (86400 s)"]);
+    assert!(!stderr.contains("duration_s"), "{stderr}");
 }

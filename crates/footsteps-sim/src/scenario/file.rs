@@ -643,6 +643,8 @@ fn validate_person(
     validate_walker(file, &format!("{field}.walker"), &p.params)
 }
 
+/// Longest a run may last (s): a day.
+pub const MAX_DURATION_S: f64 = 24.0 * 3600.0;
 /// Shortest physics tick a scenario may ask for (s): 10 kHz.
 pub const MIN_PHYSICS_DT_S: f64 = 1e-4;
 /// Most physics steps one run may take (24 h at the 10 ms default is 8.6 million).
@@ -673,12 +675,12 @@ fn check_scenario_name(file: &std::path::Path, name: &str) -> Result<(), SimErro
 pub(super) fn validate(s: &Scenario) -> Result<(), SimError> {
     let file = s.source.as_path();
     let d = s.duration_s;
-    if !(d.is_finite() && d > 0.0 && d <= 24.0 * 3600.0) {
+    if !(d.is_finite() && d > 0.0 && d <= MAX_DURATION_S) {
         return Err(SimError::invalid(
             file,
             "duration_s",
             d,
-            "must be positive and at most a day",
+            "must be positive and at most a day (MAX_DURATION_S = 86400 s)",
         ));
     }
     let dt = s.physics_dt_s;

@@ -7,6 +7,8 @@
 
 pub(crate) mod file;
 
+pub use file::MAX_DURATION_S;
+
 use crate::appearance::AppearanceBank;
 use crate::error::SimError;
 use crate::geometry::{Circle, Segment, polyline_segments};

@@ -19,12 +19,16 @@ use footsteps_control::{
 };
 use footsteps_core::{Frame, Message, Point2, Pose2, Timestamp, Twist};
 use footsteps_path::{ClothoidPath, PathFile, PathMetadata};
-use footsteps_sim::{Behaviour, Scenario, SimEvent, Simulator, Waypoint};
+use footsteps_sim::{Behaviour, MAX_DURATION_S, Scenario, SimEvent, Simulator, Waypoint};
 use serde::Serialize;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 /// Control runs every this many physics ticks (2 × 10 ms: 50 Hz).
 const TICKS_PER_CONTROL: u64 = 2;
+/// Without `--duration` a repeat may last the path's length at this speed (m/s) …
+const DEFAULT_LIMIT_SPEED_M_S: f64 = 0.3;
+/// … and this long (s) more.
+const DEFAULT_LIMIT_SLACK_S: f64 = 20.0;
 
 /// Arguments of `footsteps repeat`.
 #[derive(Debug, clap::Args)]
@@ -108,6 +112,48 @@ pub fn run(args: RepeatArgs) -> anyhow::Result<()> {
     Ok(())
 }
 
+/// `--duration`, within what a simulated run may last.
+fn check_duration(d: f64) -> anyhow::Result<f64> {
+    if d.is_finite() && d > 0.0 && d <= MAX_DURATION_S {
+        Ok(d)
+    } else {
+        bail!("--duration {d}: must be positive and at most a day ({MAX_DURATION_S} s)")
+    }
+}
+
+/// The time limit without `--duration`. A path too long to drive within a day is the
+/// path file's fault, so the error names its longest segment (or its total, when no one
+/// segment is too long) rather than the scenario's `duration_s` the limit would overrun.
+fn default_duration(path_file: &Path, path: &ClothoidPath) -> anyhow::Result<f64> {
+    let length = FrenetPath::length(path);
+    let d = length / DEFAULT_LIMIT_SPEED_M_S + DEFAULT_LIMIT_SLACK_S;
+    if d <= MAX_DURATION_S {
+        return Ok(d);
+    }
+    let max_length = (MAX_DURATION_S - DEFAULT_LIMIT_SLACK_S) * DEFAULT_LIMIT_SPEED_M_S;
+    let allowed = format!(
+        "a repeat lasts at most a day ({MAX_DURATION_S} s): the time to drive at most {max_length:.0} m \
+         at {DEFAULT_LIMIT_SPEED_M_S} m/s; give --duration S (at most {MAX_DURATION_S}) to drive part of it"
+    );
+    let longest = path
+        .segments()
+        .iter()
+        .enumerate()
+        .max_by(|a, b| a.1.length.total_cmp(&b.1.length));
+    match longest {
+        Some((i, segment)) if segment.length > max_length => bail!(
+            "{}: segments[{i}].length = {} m is too long: {allowed}",
+            path_file.display(),
+            segment.length
+        ),
+        _ => bail!(
+            "{}: the path's {} segments add up to {length:.0} m, too long: {allowed}",
+            path_file.display(),
+            path.segments().len()
+        ),
+    }
+}
+
 /// Teaches (optionally) and repeats, returning the summary.
 pub fn repeat(args: &RepeatArgs) -> anyhow::Result<RepeatSummary> {
     let mut scenario = Scenario::load(&args.scenario)?;
@@ -153,7 +199,10 @@ pub fn repeat(args: &RepeatArgs) -> anyhow::Result<RepeatSummary> {
         )
     })?;
     let length = FrenetPath::length(&path);
-    scenario.duration_s = args.duration.unwrap_or(length / 0.3 + 20.0);
+    scenario.duration_s = match args.duration {
+        Some(d) => check_duration(d)?,
+        None => default_duration(&args.path_file, &path)?,
+    };
     // No leader when repeating: it stays hidden, parked outside the world.
     scenario.leader.hidden_before_start = true;
     scenario.leader.start_time_s = scenario.duration_s + 1.0;

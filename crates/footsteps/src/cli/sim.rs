@@ -315,8 +315,11 @@ pub fn simulate(args: &SimArgs) -> anyhow::Result<RunSummary> {
     let started = std::time::Instant::now();
     let mut scenario = Scenario::load(&args.scenario)?;
     if let Some(d) = args.duration {
-        if !(d.is_finite() && d > 0.0) {
-            bail!("--duration {d}: must be a positive number of seconds");
+        if !(d.is_finite() && d > 0.0 && d <= footsteps_sim::MAX_DURATION_S) {
+            bail!(
+                "--duration {d}: must be a positive number of seconds, at most a day ({} s)",
+                footsteps_sim::MAX_DURATION_S
+            );
         }
         scenario.duration_s = d;
     }
