@@ -300,11 +300,15 @@ pub fn run(args: Vec<OsString>) -> anyhow::Result<()> {
     if !matches!(tracker.as_str(), "csrt" | "kcf" | "mosse" | "none") {
         bail!("tracker {tracker:?}: expected csrt, kcf, mosse or none");
     }
-    let map_path = cli.map.clone().or(keys.map.clone().map(PathBuf::from));
+    // The map's error names the file; the context names where it was given.
+    let map_path = match (&cli.map, &keys.map) {
+        (Some(path), _) => Some((path.clone(), "--map")),
+        (None, Some(path)) => Some((PathBuf::from(path), "parameter `map`")),
+        (None, None) => None,
+    };
     let grid = match &map_path {
-        Some(path) => Some(
-            footsteps_sim::load_ros_map(path)
-                .with_context(|| format!("loading the map {}", path.display()))?,
+        Some((path, given_by)) => Some(
+            footsteps_sim::load_ros_map(path).context(format!("{given_by}: loading the map"))?,
         ),
         None => None,
     };

@@ -21,8 +21,31 @@ const KNOWN_KEYS: [&str; 7] = [
     "mode",
 ];
 
+/// What a map_server map is, for errors about a file that is not one.
+const EXPECTED: &str = "a ROS map_server map is a YAML file of `key: value` lines \
+     (image, resolution, origin, negate, occupied_thresh, free_thresh) beside its PGM image";
+
 /// Loads a ROS map_server map from its YAML file (the image path is relative to it).
 pub fn load_ros_map(yaml_path: &Path) -> Result<OccupancyGrid, SimError> {
+    let is_toml = yaml_path
+        .extension()
+        .and_then(|e| e.to_str())
+        .is_some_and(|e| e.eq_ignore_ascii_case("toml"));
+    if is_toml {
+        // footsteps' own wall-polygon maps are TOML; people reach for them first.
+        let yaml = yaml_path.with_extension("yaml");
+        let hint = if yaml.is_file() {
+            format!("; {} is one", yaml.display())
+        } else {
+            String::new()
+        };
+        return Err(SimError::Parse {
+            file: yaml_path.into(),
+            message: format!(
+                "is TOML (a footsteps wall map?), not a ROS map_server map; {EXPECTED}{hint}"
+            ),
+        });
+    }
     let text = std::fs::read_to_string(yaml_path).map_err(|e| SimError::io(yaml_path, e))?;
     let keys = parse_flat_yaml(&text, yaml_path)?;
     let get = |key: &str| {
@@ -203,7 +226,10 @@ fn parse_flat_yaml(text: &str, file: &Path) -> Result<BTreeMap<String, String>, 
         let Some((key, value)) = line.split_once(':') else {
             return Err(SimError::Parse {
                 file: file.into(),
-                message: format!("line {}: expected `key: value`, found `{line}`", n + 1),
+                message: format!(
+                    "line {} is `{line}`, not `key: value`: not a map_server map; {EXPECTED}",
+                    n + 1
+                ),
             });
         };
         let key = key.trim();
@@ -212,7 +238,7 @@ fn parse_flat_yaml(text: &str, file: &Path) -> Result<BTreeMap<String, String>, 
                 file,
                 key,
                 value.trim(),
-                "unknown map_server key",
+                format!("unknown map_server key (known: {})", KNOWN_KEYS.join(", ")),
             ));
         }
         keys.insert(key.to_string(), value.trim().to_string());
