@@ -163,3 +163,29 @@ fn a_path_segment_too_long_to_repeat_is_blamed_not_the_scenario_duration() {
     let stderr = fails_naming(&out, &["--duration 1000000000", "at most a day (86400 s)"]);
     assert!(!stderr.contains("duration_s"), "{stderr}");
 }
+
+#[test]
+fn a_file_that_is_no_bag_shows_its_first_bytes_once() {
+    let dir = scratch();
+    let file = dir.join("notes.txt");
+    std::fs::write(
+        &file,
+        b"say \"hi\"\\n\x89\x00\nmore text after the first sixteen",
+    )
+    .unwrap();
+    let out = footsteps(&["replay", s(&file)]);
+    fails_naming(
+        &out,
+        &[
+            s(&file),
+            "neither a ROS 1 bag nor an MCAP file",
+            "73 61 79 20 22 68 69 22 5c 6e 89 00 0a 6d 6f 72",
+            r#"(`say \"hi\"\\n\x89\x00\nmor`)"#,
+            r"a bag starts with `#ROSBAG V2.0\n`",
+            r"an MCAP file with `\x89MCAP0\r\n`",
+        ],
+    );
+    let empty = dir.join("empty.bag");
+    std::fs::write(&empty, b"").unwrap();
+    fails_naming(&footsteps(&["replay", s(&empty)]), &[s(&empty), "is empty"]);
+}

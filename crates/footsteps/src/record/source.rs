@@ -26,6 +26,21 @@ pub const MCAP_MAGIC: &[u8] = b"\x89MCAP0\r\n";
 /// Largest stamp difference (s) between the colour and depth images of one camera frame.
 pub const CAMERA_MAX_SKEW_S: f64 = 0.02;
 
+/// A file's first bytes as hex and as ASCII text with the rest escaped (`\n`, `\x89`),
+/// written once and in backticks so that nothing is escaped twice.
+fn describe_start(start: &[u8]) -> String {
+    if start.is_empty() {
+        return "the file is empty".into();
+    }
+    let hex: Vec<String> = start.iter().map(|b| format!("{b:02x}")).collect();
+    format!(
+        "its first {} bytes are {} (`{}`)",
+        start.len(),
+        hex.join(" "),
+        start.escape_ascii()
+    )
+}
+
 /// Why a bag could not be replayed.
 #[derive(Debug, Error)]
 pub enum SourceError {
@@ -39,12 +54,17 @@ pub enum SourceError {
         source: std::io::Error,
     },
     /// The file is neither a ROS 1 bag nor an MCAP file.
-    #[error("{path}: neither a ROS 1 bag nor an MCAP file (starts with {start:?})")]
+    #[error(
+        "{path}: neither a ROS 1 bag nor an MCAP file: {}; a bag starts with `{}`, an MCAP file with `{}`",
+        describe_start(start),
+        ROS1_MAGIC.escape_ascii(),
+        MCAP_MAGIC.escape_ascii()
+    )]
     UnknownFormat {
         /// The file.
         path: PathBuf,
-        /// Its first bytes, escaped.
-        start: String,
+        /// Its first bytes.
+        start: Vec<u8>,
     },
     /// A topic the replay needs is not in the bag.
     #[error("{path} has no topic {topic} (it has: {available})")]
@@ -154,7 +174,7 @@ impl BagFormat {
         } else {
             Err(SourceError::UnknownFormat {
                 path: path.to_owned(),
-                start: start.escape_ascii().to_string(),
+                start,
             })
         }
     }
