@@ -189,3 +189,38 @@ fn a_file_that_is_no_bag_shows_its_first_bytes_once() {
     std::fs::write(&empty, b"").unwrap();
     fails_naming(&footsteps(&["replay", s(&empty)]), &[s(&empty), "is empty"]);
 }
+
+#[test]
+fn estimates_to_a_full_disk_name_the_file() {
+    if !Path::new("/dev/full").exists() {
+        return;
+    }
+    let bag = repo("testdata/io/tracking_moving_1_excerpt.bag");
+    let out = footsteps(&["replay", s(&bag), "--estimates", "/dev/full"]);
+    fails_naming(&out, &["writing /dev/full", "No space left"]);
+    // A replay long enough that the CSV outgrows the write buffer fails on a write
+    // before the last flush.
+    let dir = scratch();
+    let recording = dir.join("stand.mcap");
+    let sim = footsteps(&[
+        "sim",
+        s(&repo("scenarios/hallway.toml")),
+        "--driver",
+        "stand",
+        "--duration",
+        "40",
+        "--no-truth",
+        "--out",
+        s(&dir.join("stand-out")),
+        "--record",
+        s(&recording),
+        "--force",
+    ]);
+    assert!(
+        sim.status.success(),
+        "{}",
+        String::from_utf8_lossy(&sim.stderr)
+    );
+    let out = footsteps(&["replay", s(&recording), "--estimates", "/dev/full"]);
+    fails_naming(&out, &["writing /dev/full", "No space left"]);
+}

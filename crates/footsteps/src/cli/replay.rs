@@ -1305,21 +1305,24 @@ fn why_not_scored(
 }
 
 fn write_estimates(path: &Path, results: &[ScanResult]) -> anyhow::Result<()> {
-    let file =
-        std::fs::File::create(path).with_context(|| format!("creating {}", path.display()))?;
-    let mut out = std::io::BufWriter::new(file);
-    let first = results.first().map_or(Timestamp::ZERO, |r| r.stamp);
-    writeln!(out, "t,x,y,tracked")?;
-    for r in results {
-        let t = r.stamp.secs_since(first);
-        match r.leader_in_lidar {
-            Some(p) => writeln!(out, "{t:.6},{:.4},{:.4},1", p.x, p.y)?,
-            None => writeln!(out, "{t:.6},,,0")?,
+    let file = std::fs::File::create(path)
+        .with_context(|| format!("--estimates: creating {}", path.display()))?;
+    // Any write may be the one that fails (the buffer fills every 8 KiB), not only the
+    // last flush: every one names the file.
+    let write = || -> std::io::Result<()> {
+        let mut out = std::io::BufWriter::new(file);
+        let first = results.first().map_or(Timestamp::ZERO, |r| r.stamp);
+        writeln!(out, "t,x,y,tracked")?;
+        for r in results {
+            let t = r.stamp.secs_since(first);
+            match r.leader_in_lidar {
+                Some(p) => writeln!(out, "{t:.6},{:.4},{:.4},1", p.x, p.y)?,
+                None => writeln!(out, "{t:.6},,,0")?,
+            }
         }
-    }
-    out.flush()
-        .with_context(|| format!("writing {}", path.display()))?;
-    Ok(())
+        out.flush()
+    };
+    write().with_context(|| format!("--estimates: writing {}", path.display()))
 }
 
 #[cfg(test)]
