@@ -572,14 +572,17 @@ fn check_route_clearance(
     Ok(())
 }
 
+/// Checks a person; `start_key` is the key the file sets `start_time_s` with (the
+/// leader's is `leader.bootstrap_s`: they start walking when the bootstrap ends).
 fn validate_person(
     file: &Path,
     field: &str,
+    start_key: &str,
     p: &PersonSpec,
     bank: &AppearanceBank,
     map: &SimMap,
 ) -> Result<(), SimError> {
-    check_non_negative(file, &format!("{field}.start_time_s"), p.start_time_s)?;
+    check_non_negative(file, start_key, p.start_time_s)?;
     if let Some(reaction_s) = p.alarm_reaction_s {
         check_non_negative(file, &format!("{field}.alarm_reaction_s"), reaction_s)?;
     }
@@ -640,6 +643,8 @@ fn validate_person(
     validate_walker(file, &format!("{field}.walker"), &p.params)
 }
 
+/// Longest a run may last (s): a day.
+pub const MAX_DURATION_S: f64 = 24.0 * 3600.0;
 /// Shortest physics tick a scenario may ask for (s): 10 kHz.
 pub const MIN_PHYSICS_DT_S: f64 = 1e-4;
 /// Most physics steps one run may take (24 h at the 10 ms default is 8.6 million).
@@ -670,12 +675,12 @@ fn check_scenario_name(file: &std::path::Path, name: &str) -> Result<(), SimErro
 pub(super) fn validate(s: &Scenario) -> Result<(), SimError> {
     let file = s.source.as_path();
     let d = s.duration_s;
-    if !(d.is_finite() && d > 0.0 && d <= 24.0 * 3600.0) {
+    if !(d.is_finite() && d > 0.0 && d <= MAX_DURATION_S) {
         return Err(SimError::invalid(
             file,
             "duration_s",
             d,
-            "must be positive and at most a day",
+            "must be positive and at most a day (MAX_DURATION_S = 86400 s)",
         ));
     }
     let dt = s.physics_dt_s;
@@ -757,9 +762,18 @@ pub(super) fn validate(s: &Scenario) -> Result<(), SimError> {
             "the leader needs at least one waypoint",
         ));
     }
-    validate_person(file, "leader", &s.leader, &s.appearance, &s.map)?;
+    validate_person(
+        file,
+        "leader",
+        "leader.bootstrap_s",
+        &s.leader,
+        &s.appearance,
+        &s.map,
+    )?;
     for (i, p) in s.pedestrians.iter().enumerate() {
-        validate_person(file, &format!("pedestrian[{i}]"), p, &s.appearance, &s.map)?;
+        let field = format!("pedestrian[{i}]");
+        let start_key = format!("{field}.start_time_s");
+        validate_person(file, &field, &start_key, p, &s.appearance, &s.map)?;
     }
     for (i, o) in s.obstacles.iter().enumerate() {
         let field = format!("obstacle[{i}]");
