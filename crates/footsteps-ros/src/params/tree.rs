@@ -10,15 +10,7 @@ use yaml_rust2::{Yaml, YamlLoader};
 
 /// The robot config's sections: a parameter whose first name part is one of these is a
 /// robot config key (`limits.max_speed_m_s`); any other is a node key ([`NodeKeys`]).
-pub const ROBOT_SECTIONS: [&str; 7] = [
-    "mounting",
-    "lidar",
-    "limits",
-    "following",
-    "recognition",
-    "path",
-    "filter",
-];
+pub const ROBOT_SECTIONS: [&str; 8] = RobotConfig::SECTIONS;
 
 /// Why the parameters were refused.
 #[derive(Debug, Error)]
@@ -489,6 +481,14 @@ other_node:
     limits:
       max_speed_m_s: 5.0
 ";
+
+    #[test]
+    fn the_shipped_robot_config_is_accepted_as_the_node_config() {
+        let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../config/robot.toml");
+        let mut p = Parameters::new();
+        p.add(ParamSource::toml_file(&path).unwrap()).unwrap();
+        assert_eq!(p.follower_params().unwrap(), FollowerParams::default());
+    }
 
     #[test]
     fn a_parameters_file_maps_onto_the_robot_config_and_the_node_keys() {

@@ -92,6 +92,21 @@ pub struct RobotConfig {
     pub safety: footsteps_control::PeopleSafetyParams,
 }
 
+impl RobotConfig {
+    /// The file's sections, one per field above, in the order the shipped
+    /// `config/robot.toml` writes them.
+    pub const SECTIONS: [&'static str; 8] = [
+        "mounting",
+        "lidar",
+        "limits",
+        "following",
+        "recognition",
+        "path",
+        "filter",
+        "safety",
+    ];
+}
+
 /// `[mounting]`: where the sensors are.
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -545,6 +560,24 @@ mod tests {
             .to_params("robot.toml")
             .unwrap();
         assert_eq!(params, FollowerParams::default());
+    }
+
+    #[test]
+    fn the_sections_are_the_files_sections() {
+        let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../config/robot.toml");
+        let text = std::fs::read_to_string(&path).unwrap();
+        let table: toml::Table = toml::from_str(&text).unwrap();
+        let shipped: Vec<&str> = table.keys().map(String::as_str).collect();
+        let mut listed = RobotConfig::SECTIONS.to_vec();
+        listed.sort_unstable();
+        let mut shipped_sorted = shipped.clone();
+        shipped_sorted.sort_unstable();
+        assert_eq!(shipped_sorted, listed, "config/robot.toml against SECTIONS");
+        let every_section: String = RobotConfig::SECTIONS
+            .iter()
+            .map(|s| format!("[{s}]\n"))
+            .collect();
+        RobotConfig::from_toml_str(&every_section, "sections.toml").unwrap();
     }
 
     #[test]
