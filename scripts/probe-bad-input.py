@@ -603,8 +603,8 @@ def main():
     ]:
         cfg = scratch / f"robot_{key}.toml"
         cfg.write_text(f"[{section}]\n{key} = {value}\n")
-        refused(f"robot config: {section}.{key} = {value}",
-                ["demo", "--no-cnn", "--config", str(cfg), "--out", str(scratch / "o")], f"`{section}.{key}` =")
+        refused(f"robot config: [{section}] {key} = {value}",
+                ["demo", "--no-cnn", "--config", str(cfg), "--out", str(scratch / "o")], f"[{section}] {key} =")
 
     csv = scratch / "million.csv"
     with csv.open("w") as f:

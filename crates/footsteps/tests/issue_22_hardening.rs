@@ -341,7 +341,7 @@ fn robot_config_values_no_robot_can_mean_are_refused_naming_the_key() {
             None,
         ));
         assert!(
-            err.contains(&format!("{section}.{key}")) && err.contains("must be"),
+            err.contains(&format!("[{section}] {key}")) && err.contains("must be"),
             "{err}"
         );
     }
