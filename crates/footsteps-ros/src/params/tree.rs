@@ -49,7 +49,7 @@ pub enum ParamsError {
         message: String,
     },
     /// A robot config value out of its domain.
-    #[error(transparent)]
+    #[error("{}", config_error_as_written(.0))]
     Config(#[from] ConfigError),
     /// A malformed `--ros-args` section.
     #[error("--ros-args: {0}")]
@@ -370,6 +370,21 @@ fn robot_config(table: &Table, source: &str) -> Result<RobotConfig, ParamsError>
         })
 }
 
+/// A robot config error in the notation of the layer that set the value: the `--config`
+/// TOML file's `[limits] max_speed_m_s` (a layer named `….toml`), a ROS parameter's
+/// `limits.max_speed_m_s` (a YAML file, `-p`, or layers merged).
+fn config_error_as_written(e: &ConfigError) -> String {
+    match e {
+        ConfigError::Value {
+            file,
+            key,
+            value,
+            reason,
+        } if !file.ends_with(".toml") => format!("{file}: parameter `{key}` = {value}: {reason}"),
+        other => other.to_string(),
+    }
+}
+
 fn node_keys(table: &Table, source: &str) -> Result<NodeKeys, ParamsError> {
     Value::Table(table.clone())
         .try_into::<NodeKeys>()
@@ -546,7 +561,9 @@ other_node:
             .unwrap();
         let err = p.follower_params().unwrap_err().to_string();
         assert!(
-            err.contains("-p limits.max_speed_m_s:=-2") && err.contains("limits.max_speed_m_s"),
+            err.contains("-p limits.max_speed_m_s:=-2")
+                && err.contains("parameter `limits.max_speed_m_s` = -2")
+                && !err.contains("[limits]"),
             "{err}"
         );
     }
