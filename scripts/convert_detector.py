@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Converts the SSDLite person detector's cut TensorFlow graph to ONNX (for ONNX Runtime).
+"""Converts the SSDLite person detector's cut TensorFlow graph to ONNX (for tract and ONNX Runtime).
 
 Usage: convert_detector.py frozen_inference_graph.pb OUT.onnx
 
@@ -8,8 +8,8 @@ that the onnx package already depends on, through a message schema written here 
 handful of GraphDef fields the network needs (node name, op, inputs, attributes; tensors,
 shapes), so tensorflow is never installed.
 
-The graph is cut as footsteps-vision's tract engine cuts it (src/detect/ssd.rs): from the
-output of its preprocessing, `Preprocessor/sub` (the image resized to 300x300 and scaled
+The graph is cut (tract cannot run its TensorArray preprocessing loop; footsteps-vision
+preprocesses in Rust, src/detect/ssd.rs) from the output of its preprocessing, `Preprocessor/sub` (the image resized to 300x300 and scaled
 to [-1, 1], NHWC), to the raw box encodings `concat` [1, 1917, 1, 4] and class logits
 `concat_1` [1, 1917, 2]. Every op the cut graph uses is translated:
 

@@ -12,12 +12,11 @@ use std::time::Instant;
 
 use footsteps_vision::detect::{
     DetectorParams, PersonDetector, SsdDetector, load_rgb, preprocess_ssd, ssd_typed_model,
-    ssd_typed_model_with,
 };
 use footsteps_vision::embed::{
     AppearanceEmbedder, EMBEDDER_INPUT_SIDE, MobileNetEmbedder, preprocess_embedder,
 };
-use footsteps_vision::models::{DETECTOR_FILE, ensure_models, model_path};
+use footsteps_vision::models::{DETECTOR_ONNX_FILE, ensure_models, model_path};
 use footsteps_vision::profile::{by_op, multiply_adds, op_counts, profile_plan};
 use tract_onnx::prelude::*;
 use tract_onnx::tract_core::transform::get_transform;
@@ -153,20 +152,15 @@ fn counts(label: &str, model: &TypedModel) {
 }
 
 fn detector() {
-    let file = model_path(DETECTOR_FILE).unwrap();
+    let file = model_path(DETECTOR_ONNX_FILE).unwrap();
     let frame = load_rgb(&testdata("tennis/00000.jpg")).unwrap();
     let input: TVec<TValue> = tvec!(preprocess_ssd(&frame).into());
     let typed = ssd_typed_model(&file).unwrap();
-    let unfolded_typed = ssd_typed_model_with(&file, false).unwrap();
     let optimised = typed.clone().into_optimized().unwrap();
-    counts("detector (batch norms folded, optimised)", &optimised);
-    let unfolded_optimised = unfolded_typed.clone().into_optimized().unwrap();
-    counts("detector (not folded, optimised)", &unfolded_optimised);
+    counts("detector (optimised)", &optimised);
     show(&optimised);
     let plan = optimised.into_runnable().unwrap();
-    let unfolded = unfolded_optimised.into_runnable().unwrap();
-    report("detector f32, folded, optimised", &plan, &input);
-    report("detector f32, not folded, optimised", &unfolded, &input);
+    report("detector f32, optimised", &plan, &input);
 
     let decluttered = typed.clone().into_decluttered().unwrap();
     println!(
@@ -190,7 +184,7 @@ fn detector() {
     println!("\n== detector variants, same process, {r} runs each (ms per run):");
     for round in 0..3 {
         println!(
-            "round {round}: preprocess 854x480 -> 300x300: resample {}, image crate {}; network: folded {}, not folded {}, folded with a state per run {}",
+            "round {round}: preprocess 854x480 -> 300x300: resample {}, image crate {}; network: kept state {}, a state per run {}",
             time_ms(4 * r, || {
                 std::hint::black_box(preprocess_ssd(&frame));
             }),
@@ -198,7 +192,6 @@ fn detector() {
                 std::hint::black_box(preprocess_with_image_crate(&frame));
             }),
             time_plan(&plan, &input, r),
-            time_plan(&unfolded, &input, r),
             time_plan_spawning(&plan, &input, r),
         );
     }
@@ -207,18 +200,6 @@ fn detector() {
         time_plan(&plain, &input, 2),
         time_plan(&half_plan, &half_input, 2)
     );
-    let a = plan.run(input.clone()).unwrap();
-    let b = unfolded.run(input.clone()).unwrap();
-    for (x, y) in a.iter().zip(&b) {
-        let x = x.to_plain_array_view::<f32>().unwrap();
-        let y = y.to_plain_array_view::<f32>().unwrap();
-        let d = x
-            .iter()
-            .zip(y.iter())
-            .map(|(p, q)| (p - q).abs())
-            .fold(0.0f32, f32::max);
-        println!("folded vs not folded: max abs difference of an output {d:.2e}");
-    }
 }
 
 /// Prints the nodes whose names contain `$PROFILE_SHOW`, with their inputs' operators, to

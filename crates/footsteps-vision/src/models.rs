@@ -11,9 +11,10 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 use std::sync::Mutex;
 
-/// The SSDLite-MobileNetV2 person detector (TensorFlow 1 frozen graph).
+/// The SSDLite-MobileNetV2 person detector as its wheel ships it (a TensorFlow 1 frozen
+/// graph): the source the fetch script converts [`DETECTOR_ONNX_FILE`] from.
 pub const DETECTOR_FILE: &str = "frozen_inference_graph.pb";
-/// The detector's cut graph converted to ONNX by the fetch script (for ONNX Runtime).
+/// The detector's cut graph converted to ONNX by the fetch script: both engines run it.
 pub const DETECTOR_ONNX_FILE: &str = "ssdlite_mobilenet_v2_person.onnx";
 /// The ONNX Runtime shared library the fetch script extracts from the `onnxruntime` wheel.
 pub const ORT_LIBRARY_FILE: &str = "libonnxruntime.so.1.31.1";
@@ -137,12 +138,12 @@ pub fn fetch_forbidden() -> bool {
 /// Makes sure every model file is present, running the fetch script when one is missing
 /// (unless [`NO_FETCH_ENV`] is set); returns the models folder.
 ///
-/// The tract networks are required; the ONNX Runtime files ([`DETECTOR_ONNX_FILE`],
-/// [`ORT_LIBRARY_FILE`]) are fetched with them but may stay missing (a platform the
+/// The two networks (as ONNX graphs) are required; the ONNX Runtime library
+/// ([`ORT_LIBRARY_FILE`]) is fetched with them but may stay missing (a platform the
 /// script has no pinned library for): the engines then fall back to tract.
 pub fn ensure_models() -> Result<PathBuf, ModelError> {
-    let files = [DETECTOR_FILE, EMBEDDER_FILE, EMBEDDER_REFERENCE_FILE];
-    let optional = [DETECTOR_ONNX_FILE, ORT_LIBRARY_FILE];
+    let files = [DETECTOR_ONNX_FILE, EMBEDDER_FILE, EMBEDDER_REFERENCE_FILE];
+    let optional = [ORT_LIBRARY_FILE];
     let all_present = || {
         files
             .iter()

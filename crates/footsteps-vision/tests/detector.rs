@@ -193,55 +193,21 @@ fn an_empty_frame_is_an_error_and_a_tiny_frame_works() {
 fn a_corrupt_model_file_names_the_file_and_the_fetch_command() {
     let dir = std::env::temp_dir().join(format!("footsteps-vision-corrupt-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
-    let file = dir.join("frozen_inference_graph.pb");
+    let file = dir.join("ssdlite_mobilenet_v2_person.onnx");
     std::fs::write(&file, b"not a graph").unwrap();
     let err = SsdDetector::from_file(&file, DetectorParams::default())
         .unwrap_err()
         .to_string();
     assert!(
-        err.contains("frozen_inference_graph.pb") && err.contains("scripts/fetch-models.sh"),
+        err.contains("ssdlite_mobilenet_v2_person.onnx") && err.contains("scripts/fetch-models.sh"),
         "{err}"
     );
-    let missing = SsdDetector::from_file(&dir.join("nope.pb"), DetectorParams::default())
+    let missing = SsdDetector::from_file(&dir.join("nope.onnx"), DetectorParams::default())
         .unwrap_err()
         .to_string();
     assert!(
-        missing.contains("nope.pb") && missing.contains("missing"),
+        missing.contains("nope.onnx") && missing.contains("missing"),
         "{missing}"
     );
     std::fs::remove_dir_all(&dir).ok();
-}
-
-#[test]
-fn folding_the_batch_norms_does_not_change_the_raw_outputs() {
-    use footsteps_vision::detect::{preprocess_ssd, ssd_typed_model_with};
-    use footsteps_vision::models::{DETECTOR_FILE, model_path};
-    use tract_tensorflow::prelude::*;
-    common::ensure_models();
-    let file = model_path(DETECTOR_FILE).unwrap();
-    let frame = load_rgb(&common::testdata("ssd/astronaut.png")).unwrap();
-    let input: TVec<TValue> = tvec!(preprocess_ssd(&frame).into());
-    let run = |fold: bool| {
-        let plan = ssd_typed_model_with(&file, fold)
-            .unwrap()
-            .into_optimized()
-            .unwrap()
-            .into_runnable()
-            .unwrap();
-        plan.run(input.clone()).unwrap()
-    };
-    let (folded, plain) = (run(true), run(false));
-    assert_eq!(folded.len(), 2);
-    for (a, b) in folded.iter().zip(&plain) {
-        let a = a.to_plain_array_view::<f32>().unwrap();
-        let b = b.to_plain_array_view::<f32>().unwrap();
-        assert_eq!(a.shape(), b.shape());
-        let scale = b.iter().fold(0.0f32, |m, v| m.max(v.abs()));
-        let diff = a
-            .iter()
-            .zip(b.iter())
-            .fold(0.0f32, |m, (x, y)| m.max((x - y).abs()));
-        assert!(scale > 1.0, "trivial outputs");
-        assert!(diff < 1e-4 * scale, "max difference {diff} (scale {scale})");
-    }
 }

@@ -594,7 +594,7 @@ fn a_replay_records_itself_and_the_recording_replays_again() {
 #[test]
 fn camera_frames_of_an_mcap_go_through_the_cnn() {
     let models = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../models");
-    if !(models.join("frozen_inference_graph.pb").exists()
+    if !(models.join("ssdlite_mobilenet_v2_person.onnx").exists()
         && models.join("mobilenetv2_features.onnx").exists())
     {
         eprintln!("model files missing (scripts/fetch-models.sh): skipping the CNN replay");

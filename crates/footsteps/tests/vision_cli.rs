@@ -288,7 +288,7 @@ fn missing_and_corrupt_models_name_the_file_and_the_fetch_command() {
     ];
     let stderr = failure_with_env(&["detect", s(&image)], &env);
     assert!(
-        stderr.contains("frozen_inference_graph.pb") && stderr.contains("scripts/fetch-models.sh"),
+        stderr.contains("ssdlite_mobilenet_v2_person.onnx") && stderr.contains("scripts/fetch-models.sh"),
         "{stderr}"
     );
     let stderr = failure_with_env(
@@ -309,8 +309,8 @@ fn missing_and_corrupt_models_name_the_file_and_the_fetch_command() {
     let good = footsteps_vision::models::models_dir();
     let corrupt = scratch("corrupt-models");
     std::fs::write(
-        corrupt.join("frozen_inference_graph.pb"),
-        b"\x0a\x03not a graph",
+        corrupt.join("ssdlite_mobilenet_v2_person.onnx"),
+        b"\x08\x07not a graph",
     )
     .unwrap();
     for f in [
@@ -325,7 +325,7 @@ fn missing_and_corrupt_models_name_the_file_and_the_fetch_command() {
     ];
     let stderr = failure_with_env(&["detect", s(&image)], &env);
     assert!(
-        stderr.contains("frozen_inference_graph.pb")
+        stderr.contains("ssdlite_mobilenet_v2_person.onnx")
             && stderr.contains("corrupt")
             && stderr.contains("scripts/fetch-models.sh"),
         "{stderr}"
@@ -415,7 +415,6 @@ fn a_bad_onnxruntime_library_falls_back_to_tract_with_a_warning_naming_it() {
     // before it is ever loaded.
     let models = scratch("bad-ort-models");
     for f in [
-        "frozen_inference_graph.pb",
         "mobilenetv2_features.onnx",
         "mobilenetv2_features.reference.json",
         "ssdlite_mobilenet_v2_person.onnx",
@@ -436,15 +435,22 @@ fn a_bad_onnxruntime_library_falls_back_to_tract_with_a_warning_naming_it() {
     std::fs::remove_file(models.join(lib)).unwrap();
     let stderr = detect_with(&env, &[]);
     assert_tract_fallback(&stderr, lib, "missing");
-    // A good library next to a corrupt detector graph.
+    // A good library next to a corrupt detector graph: both engines run that graph, so
+    // there is nothing to fall back to and the error names it.
     std::fs::copy(good.join(lib), models.join(lib)).unwrap();
     std::fs::write(
         models.join("ssdlite_mobilenet_v2_person.onnx"),
         b"\x08\x07garbage",
     )
     .unwrap();
-    let stderr = detect_with(&env, &[]);
-    assert_tract_fallback(&stderr, "ssdlite_mobilenet_v2_person.onnx", "corrupt");
+    let image = repo("testdata/vision/ssd/astronaut.png");
+    let stderr = failure_with_env(&["detect", s(&image)], &env);
+    assert!(
+        stderr.contains("ssdlite_mobilenet_v2_person.onnx")
+            && stderr.contains("corrupt")
+            && stderr.contains("scripts/fetch-models.sh"),
+        "{stderr}"
+    );
     // An unknown engine name is a usage error.
     let out = footsteps(&[
         "detect",

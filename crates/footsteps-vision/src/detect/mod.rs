@@ -1,14 +1,13 @@
 //! Person detection: the [`PersonDetector`] trait and the SSDLite-MobileNetV2 detector
 //! that implements it on real frames, on either engine ([`crate::engine`]):
-//! [`SsdDetector`] runs the cut TensorFlow graph with tract, [`OrtSsdDetector`] its ONNX
-//! conversion with ONNX Runtime; [`load_detector`] picks one.
+//! [`SsdDetector`] runs the ONNX conversion of the cut TensorFlow graph with tract,
+//! [`OrtSsdDetector`] the same file with ONNX Runtime; [`load_detector`] picks one.
 //!
 //! Both run the network from the preprocessed input to the raw box encodings and logits,
 //! then decode the boxes against [`anchors::ssd_anchors`], keep those above the score
 //! threshold and suppress overlaps, all in Rust.
 
 pub mod anchors;
-mod fold;
 mod image_io;
 pub mod nms;
 mod ssd;
@@ -17,7 +16,6 @@ mod ssd_ort;
 pub use image_io::{ImageDirError, ImageError, image_files_in, load_rgb, to_rgb};
 pub use ssd::{
     SSD_INPUT_SIDE, SsdDetector, preprocess_ssd, preprocess_ssd_values, ssd_typed_model,
-    ssd_typed_model_with,
 };
 pub use ssd_ort::OrtSsdDetector;
 

@@ -1,28 +1,27 @@
-//! The SSDLite-MobileNetV2 person detector on tract-tensorflow.
+//! The SSDLite-MobileNetV2 person detector on tract.
 
 use std::path::{Path, PathBuf};
 
 use footsteps_core::{BoxPx, RgbImage};
-use tract_tensorflow::prelude::*;
-use tract_tensorflow::tfpb::tensorflow::{DataType, GraphDef};
+use tract_onnx::prelude::*;
 
 use super::anchors::{Anchor, NUM_ANCHORS, ssd_anchors};
-use super::fold::fold_depthwise_batch_norms;
 use super::nms::{NormBox, decode, non_max_suppression};
 use super::{DetectError, Detection, DetectorParams, PersonDetector};
-use crate::models::{DETECTOR_FILE, ModelError, model_path};
+use crate::models::{DETECTOR_ONNX_FILE, ModelError, model_path};
 use crate::resample::resize_rgb_f32;
 
 /// Side of the square network input (px).
 pub const SSD_INPUT_SIDE: u32 = 300;
-/// The node where we cut the graph: the output of its preprocessing, already scaled.
-const INPUT_NODE: &str = "Preprocessor/sub";
+/// The converted graph's input: the preprocessed image, [1, 300, 300, 3] NHWC.
+pub(super) const INPUT: &str = "preprocessed";
 /// Box encodings [1, 1917, 1, 4] (ty, tx, th, tw).
-const BOXES_NODE: &str = "concat";
+pub(super) const BOXES: &str = "box_encodings";
 /// Class logits [1, 1917, 2] (background, person).
-const LOGITS_NODE: &str = "concat_1";
+pub(super) const LOGITS: &str = "class_logits";
 
-/// The SSD person detector: the network is loaded and optimised once, then run per frame.
+/// The SSD person detector on tract: the converted cut graph ([`DETECTOR_ONNX_FILE`]),
+/// loaded and optimised once, then run per frame.
 #[derive(Debug)]
 pub struct SsdDetector {
     plan: std::sync::Arc<TypedRunnableModel>,
@@ -66,102 +65,55 @@ pub fn preprocess_ssd_values(frame: &RgbImage) -> Vec<f32> {
     data
 }
 
-/// Cuts the frozen graph between the preprocessed input and the raw outputs.
-///
-/// tract cannot run the graph's TensorArray preprocessing loop, so we keep only the nodes
-/// the two outputs depend on, stopping at [`INPUT_NODE`], which becomes a float placeholder.
-fn cut_graph(mut graph: GraphDef) -> TractResult<GraphDef> {
-    use std::collections::{HashMap, HashSet};
-    // Inputs are written "name", "name:slot" or "^name" (control dependency).
-    let node_name = |input: &str| {
-        input
-            .trim_start_matches('^')
-            .split(':')
-            .next()
-            .unwrap_or("")
-            .to_string()
-    };
-    let by_name: HashMap<String, usize> = graph
-        .node
-        .iter()
-        .enumerate()
-        .map(|(i, n)| (n.name.clone(), i))
-        .collect();
-    let mut needed: HashSet<String> = HashSet::new();
-    let mut stack: Vec<String> = vec![BOXES_NODE.to_string(), LOGITS_NODE.to_string()];
-    while let Some(name) = stack.pop() {
-        if !needed.insert(name.clone()) || name == INPUT_NODE {
-            continue;
-        }
-        let index = *by_name.get(&name).ok_or_else(|| {
-            tract_tensorflow::tract_core::internal::format_err!("the graph has no node {name}")
-        })?;
-        stack.extend(graph.node[index].input.iter().map(|i| node_name(i)));
-    }
-    if !needed.contains(INPUT_NODE) {
-        tract_tensorflow::tract_core::internal::bail!("the outputs do not depend on {INPUT_NODE}");
-    }
-    graph.node.retain(|n| needed.contains(&n.name));
-    for node in &mut graph.node {
-        if node.name == INPUT_NODE {
-            node.op = "Placeholder".into();
-            node.input.clear();
-            node.attr.clear();
-            node.attr.insert("dtype".into(), DataType::DtFloat.into());
-        } else {
-            // Control dependencies on pruned nodes carry no data; drop them all.
-            node.input.retain(|i| !i.starts_with('^'));
-        }
-    }
-    Ok(graph)
-}
-
-/// The detector network as a typed (not yet optimised) tract model: the frozen graph cut
-/// between its preprocessing output (`Preprocessor/sub`) and the two raw outputs, with the input fixed to
-/// `[1, 300, 300, 3]` f32 so that every shape in it is concrete.
-///
-/// The batch norms after the depthwise convolutions are folded into their weights first
-/// (see [`super::fold`]). [`SsdDetector`] optimises this once; benches use it (and
-/// [`ssd_typed_model_with`]) to compare optimisation variants.
+/// The detector network as a typed (not yet optimised) tract model: the ONNX graph that
+/// `scripts/convert_detector.py` cuts from the frozen TensorFlow graph (between its
+/// preprocessing output and the two raw outputs, batch norms folded into the
+/// convolutions), with the input fixed to `[1, 300, 300, 3]` f32 so that every shape in
+/// it is concrete. [`SsdDetector`] optimises this once; the `model_profile` bench uses it
+/// to compare optimisation variants.
 pub fn ssd_typed_model(file: &Path) -> Result<TypedModel, ModelError> {
-    ssd_typed_model_with(file, true)
-}
-
-/// [`ssd_typed_model`], with the batch-norm folding on or off (for comparisons: the
-/// results agree to float rounding).
-pub fn ssd_typed_model_with(file: &Path, fold_batch_norms: bool) -> Result<TypedModel, ModelError> {
     if !file.is_file() {
         return Err(ModelError::Missing {
             file: file.to_path_buf(),
         });
     }
     let side = SSD_INPUT_SIDE as usize;
+    let corrupt = |reason: String| ModelError::Corrupt {
+        file: file.to_path_buf(),
+        reason,
+    };
+    let mut model = tract_onnx::onnx()
+        .model_for_path(file)
+        .map_err(|e| corrupt(format!("{e:#}")))?;
+    let input_names: Vec<&str> = model
+        .input_outlets()
+        .map_err(|e| corrupt(format!("{e:#}")))?
+        .iter()
+        .map(|o| model.node(o.node).name.as_str())
+        .collect();
+    if input_names != [INPUT] {
+        return Err(ModelError::UnexpectedShape {
+            file: file.to_path_buf(),
+            reason: format!("inputs {input_names:?}, expected [{INPUT:?}]"),
+        });
+    }
     (|| {
-        let tf = tract_tensorflow::tensorflow();
-        let mut graph = tf.proto_model_for_path(file)?;
-        if fold_batch_norms {
-            fold_depthwise_batch_norms(&mut graph)?;
-        }
-        let graph = cut_graph(graph)?;
-        let mut model = tf.model_for_proto_model(&graph)?;
-        model.select_outputs_by_name([BOXES_NODE, LOGITS_NODE])?;
+        model.select_outputs_by_name([BOXES, LOGITS])?;
         model.set_input_fact(0, f32::fact([1, side, side, 3]).into())?;
         model.into_typed()
     })()
-    .map_err(|e| ModelError::Corrupt {
-        file: file.to_path_buf(),
-        reason: format!("{e:#}"),
-    })
+    .map_err(|e| corrupt(format!("{e:#}")))
 }
 
 impl SsdDetector {
     /// Loads the detector from the models folder (see [`crate::models`]).
     pub fn new(params: DetectorParams) -> Result<Self, DetectError> {
-        let file = model_path(DETECTOR_FILE)?;
+        let file = model_path(DETECTOR_ONNX_FILE)?;
         Self::from_file(&file, params)
     }
 
-    /// Loads the detector from a given frozen graph file.
+    /// Loads the detector from a given ONNX file (the output of
+    /// `scripts/convert_detector.py`).
     pub fn from_file(file: &Path, params: DetectorParams) -> Result<Self, DetectError> {
         params.validate()?;
         if !file.is_file() {

@@ -7,21 +7,16 @@ use ort::session::Session;
 use ort::value::Tensor;
 
 use super::anchors::{Anchor, ssd_anchors};
-use super::ssd::{check_frame, detections_from_raw, preprocess_ssd_values, unpack_raw};
+use super::ssd::{
+    BOXES, INPUT, LOGITS, check_frame, detections_from_raw, preprocess_ssd_values, unpack_raw,
+};
 use super::{DetectError, Detection, DetectorParams, PersonDetector, SSD_INPUT_SIDE};
 use crate::engine::{ort_error, session};
 use crate::models::{DETECTOR_ONNX_FILE, ModelError, model_path};
 
-/// The graph's input: the preprocessed image, [1, 300, 300, 3] NHWC.
-const INPUT: &str = "preprocessed";
-/// Box encodings [1, 1917, 1, 4].
-const BOXES: &str = "box_encodings";
-/// Class logits [1, 1917, 2].
-const LOGITS: &str = "class_logits";
-
-/// The SSD person detector on ONNX Runtime: the converted cut graph
-/// ([`DETECTOR_ONNX_FILE`]) in one single-threaded session, then the same decoding and
-/// suppression as [`super::SsdDetector`].
+/// The SSD person detector on ONNX Runtime: the same converted cut graph as
+/// [`super::SsdDetector`] ([`DETECTOR_ONNX_FILE`]) in one single-threaded session, then
+/// the same decoding and suppression.
 #[derive(Debug)]
 pub struct OrtSsdDetector {
     session: Session,
