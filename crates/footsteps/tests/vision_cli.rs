@@ -288,7 +288,8 @@ fn missing_and_corrupt_models_name_the_file_and_the_fetch_command() {
     ];
     let stderr = failure_with_env(&["detect", s(&image)], &env);
     assert!(
-        stderr.contains("ssdlite_mobilenet_v2_person.onnx") && stderr.contains("scripts/fetch-models.sh"),
+        stderr.contains("ssdlite_mobilenet_v2_person.onnx")
+            && stderr.contains("scripts/fetch-models.sh"),
         "{stderr}"
     );
     let stderr = failure_with_env(
