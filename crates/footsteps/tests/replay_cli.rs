@@ -593,13 +593,8 @@ fn a_replay_records_itself_and_the_recording_replays_again() {
 
 #[test]
 fn camera_frames_of_an_mcap_go_through_the_cnn() {
-    let models = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../models");
-    if !(models.join("ssdlite_mobilenet_v2_person.onnx").exists()
-        && models.join("mobilenetv2_features.onnx").exists())
-    {
-        eprintln!("model files missing (scripts/fetch-models.sh): skipping the CNN replay");
-        return;
-    }
+    // Fetches the networks when they are missing, as the other model tests do.
+    footsteps_vision::models::ensure_models().unwrap();
     // The Python-written fixture: one scan, odometry and one colour + depth + CameraInfo.
     let mcap = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../testdata/io/ros2_python.mcap");
     let report = replay_json(&[mcap.to_str().unwrap(), "--json"]);
