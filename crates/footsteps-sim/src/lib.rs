@@ -59,8 +59,8 @@ pub use scenario::{
     RobotSpec, Scenario, ScenarioKind,
 };
 pub use sensors::{
-    CameraParams, CameraTruth, LidarParams, ObservationLabel, ObservationSource, OdometryParams,
-    SensorMounts, SensorParams,
+    CameraOutput, CameraParams, CameraTruth, LidarParams, ObservationLabel, ObservationSource,
+    OdometryParams, RenderParams, SensorMounts, SensorParams,
 };
 pub use simulator::{CollisionTarget, GroundTruth, SimEvent, Simulator, StepOutput, TimedPose};
 pub use social_force::SocialForceParams;

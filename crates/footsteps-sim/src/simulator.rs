@@ -12,8 +12,9 @@ use crate::sensors::SensorMounts;
 use crate::sensors::camera::{CameraModel, CameraScene, CameraTruth};
 use crate::sensors::lidar::LidarModel;
 use crate::sensors::odometry::OdometryModel;
+use crate::sensors::render::{CameraOutput, Textures};
 use crate::social_force::{Neighbour, Pedestrian};
-use footsteps_core::{CameraIntrinsics, Message, Point2, Pose2, Timestamp, Twist};
+use footsteps_core::{CameraFrame, CameraIntrinsics, Message, Point2, Pose2, Timestamp, Twist};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
@@ -129,7 +130,8 @@ pub struct StepOutput {
     pub messages: Vec<Message>,
     /// The true state at `stamp`.
     pub truth: GroundTruth,
-    /// The truth behind each `Message::People` in `messages`, in the same order.
+    /// The truth behind each camera message (`Message::People` or `Message::Camera`) in
+    /// `messages`, in the same order.
     pub camera_truth: Vec<CameraTruth>,
     /// Collisions and other happenings.
     pub events: Vec<SimEvent>,
@@ -298,7 +300,10 @@ impl Simulator {
             clutter_crops(4, &mut appearance_rng)
         };
         let lidar = LidarModel::new(s.sensors.lidar.clone(), stream(seed, STREAM_LIDAR));
-        let camera = CameraModel::new(c.clone(), stream(seed, STREAM_CAMERA), crops, clutter);
+        let mut camera = CameraModel::new(c.clone(), stream(seed, STREAM_CAMERA), crops, clutter);
+        if c.output == CameraOutput::Images {
+            camera = camera.render_with(Textures::builtin()?);
+        }
         let odometry =
             OdometryModel::new(s.sensors.odometry.clone(), stream(seed, STREAM_ODOMETRY));
         let l = &s.sensors.lidar;
@@ -511,8 +516,17 @@ impl Simulator {
                 &self.obstacle_segments,
                 &self.obstacle_circles,
             );
-            let (obs, labels) = self.camera.observe(now, &scene);
-            messages.push(Message::People(obs));
+            let (message, labels) = match self.camera.params.output {
+                CameraOutput::Boxes => {
+                    let (obs, labels) = self.camera.observe(now, &scene);
+                    (Message::People(obs), labels)
+                }
+                CameraOutput::Images => {
+                    let (frame, labels) = self.camera.render(now, &scene);
+                    (Message::Camera(frame), labels)
+                }
+            };
+            messages.push(message);
             camera_truth.push(labels);
         }
         StepOutput {
@@ -797,6 +811,29 @@ impl Simulator {
     /// Where the sensors sit on the robot.
     pub fn mounts(&self) -> &SensorMounts {
         &self.scenario.sensors.mounts
+    }
+
+    /// Renders what the camera sees now, without advancing time, whatever the scenario's
+    /// camera output (for figures, tests and benchmarks). It draws from the camera's own
+    /// noise stream, so it changes the noise of the frames that follow.
+    pub fn render_camera(&mut self) -> Result<(CameraFrame, CameraTruth), SimError> {
+        if self.camera.renderer.is_none() {
+            let camera = self.camera.clone().render_with(Textures::builtin()?);
+            self.camera = camera;
+        }
+        let truth = self.truth();
+        let mut people = Vec::with_capacity(1 + truth.pedestrians.len());
+        people.push(truth.leader.clone());
+        people.extend(truth.pedestrians.iter().cloned());
+        let scene = CameraScene::new(
+            self.robot.pose,
+            &self.scenario.sensors.mounts,
+            &people,
+            &self.scenario.map,
+            &self.obstacle_segments,
+            &self.obstacle_circles,
+        );
+        Ok(self.camera.render(self.time, &scene))
     }
 
     /// The camera's intrinsics (the boxes of `Message::People` live in this image).

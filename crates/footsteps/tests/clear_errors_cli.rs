@@ -224,3 +224,16 @@ fn estimates_to_a_full_disk_name_the_file() {
     let out = footsteps(&["replay", s(&recording), "--estimates", "/dev/full"]);
     fails_naming(&out, &["writing /dev/full", "No space left"]);
 }
+
+#[test]
+fn rendered_frames_without_the_cnn_are_refused_naming_both_flags() {
+    let out = footsteps(&["demo", "--camera", "images", "--no-cnn", "--json"]);
+    fails_naming(&out, &["--camera images", "--no-cnn"]);
+    // A value clap cannot parse is a usage error (exit status 2), naming the choices.
+    let out = footsteps(&["eval", "--camera", "pixels", "--seeds", "1"]);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{stderr}");
+    for part in ["pixels", "boxes", "images"] {
+        assert!(stderr.contains(part), "no {part:?} in: {stderr}");
+    }
+}

@@ -911,6 +911,14 @@ pub(super) fn validate(s: &Scenario) -> Result<(), SimError> {
     if let Some(t) = c.first_frame_s {
         check_non_negative(file, "sensors.camera.first_frame_s", t)?;
     }
+    if let Err((name, value)) = c.render.validate() {
+        return Err(SimError::invalid(
+            file,
+            format!("sensors.camera.render.{name}"),
+            value,
+            "outside its domain (see RenderParams)",
+        ));
+    }
     if let Err((name, value)) = s.social_force.validate() {
         return Err(SimError::invalid(
             file,

@@ -21,6 +21,7 @@
 use crate::geometry::{Circle, Segment};
 use crate::map::SimMap;
 use crate::person::{PersonId, PersonTruth};
+use crate::sensors::render::{CameraOutput, FrameRenderer, RenderParams, Textures};
 use crate::sensors::{SensorMounts, gaussian};
 use footsteps_core::{
     BoxPx, CameraIntrinsics, PersonObservation, PersonObservations, Point2, Pose2, RgbImage,
@@ -79,6 +80,11 @@ pub struct CameraParams {
     pub crop_variants: usize,
     /// Time of the first frame after the start (s). Default one period.
     pub first_frame_s: Option<f64>,
+    /// What the camera publishes: `boxes` (an ideal detector's, the default) or
+    /// `images` (rendered colour and depth frames for the real detector).
+    pub output: CameraOutput,
+    /// How rendered frames are drawn (used with `output = "images"`).
+    pub render: RenderParams,
 }
 
 impl Default for CameraParams {
@@ -104,6 +110,8 @@ impl Default for CameraParams {
             crop_brightness_jitter: 0.15,
             crop_variants: 3,
             first_frame_s: None,
+            output: CameraOutput::Boxes,
+            render: RenderParams::default(),
         }
     }
 }
@@ -157,14 +165,15 @@ pub struct CameraTruth {
 
 /// What the camera looks at, with the frame's transforms computed once.
 pub(crate) struct CameraScene<'a> {
-    people: &'a [PersonTruth],
-    map: &'a SimMap,
-    obstacle_segments: &'a [Segment],
-    obstacle_circles: &'a [Circle],
-    lidar_from_world: Pose2,
+    pub(crate) people: &'a [PersonTruth],
+    pub(crate) map: &'a SimMap,
+    pub(crate) obstacle_segments: &'a [Segment],
+    pub(crate) obstacle_circles: &'a [Circle],
+    pub(crate) lidar_from_world: Pose2,
+    pub(crate) lidar_from_camera: footsteps_core::Isometry3,
     camera_from_lidar: footsteps_core::Isometry3,
-    lidar_height_m: f64,
-    camera_in_world: Point2,
+    pub(crate) lidar_height_m: f64,
+    pub(crate) camera_in_world: Point2,
 }
 
 impl<'a> CameraScene<'a> {
@@ -182,6 +191,7 @@ impl<'a> CameraScene<'a> {
             obstacle_segments,
             obstacle_circles,
             lidar_from_world: (world_from_robot * mounts.robot_from_lidar).inverse(),
+            lidar_from_camera: mounts.lidar_from_camera,
             camera_from_lidar: mounts.lidar_from_camera.inverse(),
             lidar_height_m: mounts.lidar_height_m,
             camera_in_world: mounts.camera_in_world(world_from_robot),
@@ -189,7 +199,7 @@ impl<'a> CameraScene<'a> {
     }
 
     /// A world point at height `z_m` in the camera's optical frame.
-    fn to_camera(&self, point_in_world: Point2, z_m: f64) -> footsteps_core::Point3 {
+    pub(crate) fn to_camera(&self, point_in_world: Point2, z_m: f64) -> footsteps_core::Point3 {
         let p = self.lidar_from_world * point_in_world;
         self.camera_from_lidar
             .transform_point(footsteps_core::Point3::new(
@@ -213,14 +223,29 @@ pub(crate) struct Projection {
     pub(crate) in_image: bool,
 }
 
+/// A person's whole pinhole box, before occlusion and clipping.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct Silhouette {
+    /// Left and right edges (px): the body's width at its centre depth.
+    pub(crate) u0: f64,
+    pub(crate) u1: f64,
+    /// Head and feet rows (px).
+    pub(crate) v_top: f64,
+    pub(crate) v_bottom: f64,
+    /// Front-surface depth along the optical axis (m).
+    pub(crate) depth_m: f64,
+}
+
 /// The camera model.
 #[derive(Debug, Clone)]
 pub(crate) struct CameraModel {
     pub(crate) params: CameraParams,
     pub(crate) intrinsics: CameraIntrinsics,
-    rng: ChaCha8Rng,
-    crops: BTreeMap<PersonId, Vec<Arc<RgbImage>>>,
+    pub(crate) rng: ChaCha8Rng,
+    pub(crate) crops: BTreeMap<PersonId, Vec<Arc<RgbImage>>>,
     clutter: Vec<Arc<RgbImage>>,
+    /// Draws frames when the camera publishes images.
+    pub(crate) renderer: Option<FrameRenderer>,
 }
 
 impl CameraModel {
@@ -237,16 +262,23 @@ impl CameraModel {
             rng,
             crops,
             clutter,
+            renderer: None,
         }
     }
 
-    /// The noise-free projection of `person` (index `i` in `scene.people`), or `None` when
-    /// it is behind the camera or beyond the detection range.
-    pub(crate) fn project(&self, scene: &CameraScene<'_>, i: usize) -> Option<Projection> {
+    /// Makes the camera publish rendered frames with `textures`.
+    pub(crate) fn render_with(mut self, textures: Textures) -> Self {
+        let renderer = FrameRenderer::new(self.params.render.clone(), textures, &mut self.rng);
+        self.renderer = Some(renderer);
+        self
+    }
+
+    /// The whole box of `person` (index `i` in `scene.people`), or `None` when it is
+    /// behind the camera or beyond the detection range.
+    pub(crate) fn silhouette(&self, scene: &CameraScene<'_>, i: usize) -> Option<Silhouette> {
         let person = &scene.people[i];
         let k = &self.intrinsics;
-        let cam = scene.camera_in_world;
-        let to_body = person.body - cam;
+        let to_body = person.body - scene.camera_in_world;
         let dist = to_body.norm();
         if dist < 1e-6 || dist > self.params.max_detection_range_m {
             return None;
@@ -263,7 +295,32 @@ impl CameraModel {
         let (ub, _) = px(person.body - left * r, 0.5 * person.height_m)?;
         let (_, v_top) = px(person.body, person.height_m)?;
         let (_, v_bottom) = px(person.body, 0.0)?;
-        let (u0, u1) = (ua.min(ub), ua.max(ub));
+        Some(Silhouette {
+            u0: ua.min(ub),
+            u1: ua.max(ub),
+            v_top,
+            v_bottom,
+            depth_m: centre_mid.z - r,
+        })
+    }
+
+    /// The noise-free projection of `person` (index `i` in `scene.people`), or `None` when
+    /// it is behind the camera or beyond the detection range.
+    pub(crate) fn project(&self, scene: &CameraScene<'_>, i: usize) -> Option<Projection> {
+        let Silhouette {
+            u0,
+            u1,
+            v_top,
+            v_bottom,
+            depth_m,
+        } = self.silhouette(scene, i)?;
+        let person = &scene.people[i];
+        let k = &self.intrinsics;
+        let cam = scene.camera_in_world;
+        let view = (person.body - cam) * (1.0 / (person.body - cam).norm());
+        let left = Point2::new(-view.y, view.x);
+        let r = person.body_radius_m;
+        let px = |p: Point2, z: f64| k.project(scene.to_camera(p, z));
         let (w_img, h_img) = (k.width_px as f64, k.height_px as f64);
         // Columns across the billboard, each either seen or hidden.
         let n = self.params.occlusion_samples.max(1);
@@ -308,7 +365,7 @@ impl CameraModel {
         Some(Projection {
             bbox,
             visible_fraction,
-            depth_m: centre_mid.z - r,
+            depth_m,
             in_image,
         })
     }

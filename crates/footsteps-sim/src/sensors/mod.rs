@@ -8,10 +8,12 @@ pub mod camera;
 pub mod lidar;
 mod noise;
 pub mod odometry;
+pub mod render;
 
 pub use camera::{CameraParams, CameraTruth, ObservationLabel, ObservationSource};
 pub use lidar::LidarParams;
 pub use odometry::OdometryParams;
+pub use render::{CameraOutput, RenderParams};
 
 use footsteps_core::{Isometry3, Point2, Point3, Pose2};
 use serde::{Deserialize, Serialize};

@@ -4,8 +4,8 @@ use footsteps_core::{BoxPx, PersonObservations, RgbImage, Timestamp};
 
 use super::gate::{drift_radius_px, inside_gate};
 use super::{
-    BoxSource, Candidate, IdentifierParams, IdentifyError, LeaderBox, LeaderEstimate, LeaderPrior,
-    Phase, Verdict,
+    BoxSource, Candidate, IdentifierCounts, IdentifierParams, IdentifyError, LeaderBox,
+    LeaderEstimate, LeaderPrior, Phase, Verdict,
 };
 use crate::detect::PersonDetector;
 use crate::embed::{AppearanceEmbedder, Embedding, crop_box};
@@ -43,6 +43,7 @@ pub struct LeaderIdentifier {
     /// The other people's boxes at the previous bootstrap step, already learnt as
     /// negatives: the same person in the next frame is not embedded again.
     bootstrap_others: Vec<BoxPx>,
+    counts: IdentifierCounts,
 }
 
 impl std::fmt::Debug for LeaderIdentifier {
@@ -91,6 +92,7 @@ impl LeaderIdentifier {
             tracking: false,
             rejected: Vec::new(),
             bootstrap_others: Vec::new(),
+            counts: IdentifierCounts::default(),
         })
     }
 
@@ -114,6 +116,11 @@ impl LeaderIdentifier {
     /// The recogniser, with what it has learnt so far.
     pub fn recogniser(&self) -> &KnnRecogniser {
         &self.knn
+    }
+
+    /// What the machine has done so far: detection and tracker frames, tracker losses.
+    pub fn counts(&self) -> IdentifierCounts {
+        self.counts
     }
 
     /// The last valid leader box, if any.
@@ -159,6 +166,7 @@ impl LeaderIdentifier {
             match tracker.update(frame) {
                 Ok(outcome) if !outcome.lost && outcome.bbox.is_valid() => {
                     self.tracker_frames += 1;
+                    self.counts.tracker_frames += 1;
                     self.last_box = Some(outcome.bbox);
                     let leader = LeaderBox {
                         bbox: outcome.bbox,
@@ -173,7 +181,10 @@ impl LeaderIdentifier {
                     });
                 }
                 // A lost target or a tracker error: detect on this very frame instead.
-                _ => self.tracking = false,
+                _ => {
+                    self.tracking = false;
+                    self.counts.tracker_losses += 1;
+                }
             }
         }
         let detections = match self.detector.as_mut() {
@@ -199,6 +210,7 @@ impl LeaderIdentifier {
             // A box the tracker refuses (e.g. too small) only means no tracking until the
             // next detection step, which is then the next frame.
             self.tracking = tracker.init(frame, leader.bbox).is_ok();
+            self.counts.tracker_starts += usize::from(self.tracking);
         }
         Ok(estimate)
     }
@@ -256,6 +268,7 @@ impl LeaderIdentifier {
         inputs: &[Input],
         prior: Option<LeaderPrior>,
     ) -> Result<LeaderEstimate, IdentifyError> {
+        self.counts.detection_frames += 1;
         match self.phase {
             Phase::Bootstrap => self.bootstrap_step(stamp, inputs),
             Phase::Following => self.following_step(stamp, inputs, prior),

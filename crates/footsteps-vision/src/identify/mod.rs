@@ -87,6 +87,20 @@ impl Default for IdentifierParams {
     }
 }
 
+/// What the identification did with the frames it was given, for reports.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, serde::Serialize)]
+pub struct IdentifierCounts {
+    /// Frames that ran the detector (or judged the simulator's boxes).
+    pub detection_frames: usize,
+    /// Frames the image tracker followed the leader on, between detection steps.
+    pub tracker_frames: usize,
+    /// Times the image tracker reported the target lost (or failed) before its next
+    /// detection step was due; that frame then ran the detector instead.
+    pub tracker_losses: usize,
+    /// Times the image tracker was (re-)started on an accepted leader box.
+    pub tracker_starts: usize,
+}
+
 /// A prediction of where the leader is in the image, from the global filter.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct LeaderPrior {

@@ -13,7 +13,7 @@ use footsteps::run::{
 use footsteps_core::Point2;
 use footsteps_io::mcap_log::RecorderConfig;
 use footsteps_io::plot::{Axes, Figure, Series, SeriesStyle};
-use footsteps_sim::{Scenario, SimMap};
+use footsteps_sim::{CameraOutput, Scenario, SimMap};
 use footsteps_vision::identify::LeaderIdentifier;
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
@@ -33,6 +33,11 @@ pub struct DemoArgs {
     /// Tell people apart by geometry only, without the CNN (faster, no model files).
     #[arg(long)]
     pub no_cnn: bool,
+    /// What the simulated camera hands the pipeline: `boxes` (an ideal detector's) or
+    /// `images` (rendered frames for the real detector, image tracker and re-id network;
+    /// needs the CNN). Default: the scenario's `sensors.camera.output`.
+    #[arg(long, value_name = "boxes|images")]
+    pub camera: Option<CameraOutput>,
     /// Robot config file (TOML; default: the built-in defaults of `config/robot.toml`).
     #[arg(long)]
     pub config: Option<PathBuf>,
@@ -65,6 +70,45 @@ pub fn load_params(config: Option<&Path>) -> anyhow::Result<footsteps::follower:
 /// `[recognition] mode = "geometric"`.
 pub fn uses_cnn(no_cnn: bool, params: &footsteps::follower::FollowerParams) -> bool {
     !no_cnn && params.recognition == footsteps::follower::Recognition::Cnn
+}
+
+/// The CNN recogniser a run with `camera` output needs: none for geometric recognition on
+/// boxes; the detector and the image tracker added for rendered frames.
+pub fn recogniser_for(
+    camera: CameraOutput,
+    no_cnn: bool,
+    params: &footsteps::follower::FollowerParams,
+    quiet: bool,
+) -> anyhow::Result<Option<LeaderIdentifier>> {
+    let cnn = uses_cnn(no_cnn, params);
+    match camera {
+        CameraOutput::Boxes if !cnn => Ok(None),
+        CameraOutput::Boxes => Ok(Some(load_identifier(quiet, params)?)),
+        CameraOutput::Images if !cnn => anyhow::bail!(
+            "--camera images runs the person detector on rendered frames, so it needs the CNN \
+             recogniser: drop --no-cnn (or set [recognition] mode = \"cnn\")"
+        ),
+        CameraOutput::Images => {
+            let identifier = load_identifier(quiet, params)?;
+            let detector = super::engine::detector(
+                params.inference_engine,
+                footsteps_vision::detect::DetectorParams::default(),
+            )?;
+            Ok(Some(
+                identifier
+                    .with_detector(detector)
+                    .with_tracker(params.image_tracker.create()),
+            ))
+        }
+    }
+}
+
+/// `scenario` with its camera output replaced by `camera` when given.
+pub fn with_camera(mut scenario: Scenario, camera: Option<CameraOutput>) -> Scenario {
+    if let Some(camera) = camera {
+        scenario.sensors.camera.output = camera;
+    }
+    scenario
 }
 
 /// The name of the recognition a run uses, as reports print it.
@@ -128,13 +172,15 @@ pub fn run(args: DemoArgs) -> anyhow::Result<()> {
         .unwrap_or_else(|| root.join("scenarios/hallway.toml"));
     let scenario = Scenario::load(&scenario_path)
         .with_context(|| format!("loading {}", scenario_path.display()))?;
+    let scenario = with_camera(scenario, args.camera);
     let params = load_params(args.config.as_deref())?;
     let cnn = uses_cnn(args.no_cnn, &params);
-    let identifier = if cnn {
-        Some(load_identifier(args.json, &params)?)
-    } else {
-        None
-    };
+    let identifier = recogniser_for(
+        scenario.sensors.camera.output,
+        args.no_cnn,
+        &params,
+        args.json,
+    )?;
     let options = RunOptions {
         seed: args.seed.unwrap_or(scenario.seed),
         params,
@@ -291,6 +337,44 @@ fn print_report(run: &PipelineRun, cnn: bool) {
         r.wrong_target_s,
         r.tracking_s
     );
+    if let Some(v) = &r.vision {
+        let share = |x: Option<f64>| x.map_or("–".to_string(), |x| format!("{:.0} %", 100.0 * x));
+        let ms = |t: Option<footsteps::run::TimingStats>| {
+            t.map_or("–".to_string(), |t| {
+                format!("{:.1} / {:.1} ms", t.mean_ms, t.p99_ms)
+            })
+        };
+        println!(
+            "camera        {} rendered frames: {} detection ({}), {} tracker ({}); detector recall {}, precision {}; tracker lost {} of {} starts; leader box on someone else {} / nobody {} of {} frames",
+            v.frames,
+            v.detection_frames,
+            ms(v.detection_frame_ms),
+            v.tracker_frames,
+            ms(v.tracker_frame_ms),
+            share(v.detector_recall),
+            share(v.detector_precision),
+            v.tracker_losses,
+            v.tracker_starts,
+            v.leader_box_on_other,
+            v.leader_box_on_nobody,
+            v.leader_box_frames
+        );
+        let bands: Vec<String> = v
+            .recall_by_depth
+            .iter()
+            .map(|b| {
+                let recall = (b.judged > 0).then(|| b.found as f64 / b.judged as f64);
+                format!(
+                    "{:.0}–{:.0} m {} of {}",
+                    b.from_m,
+                    b.to_m,
+                    share(recall),
+                    b.judged
+                )
+            })
+            .collect();
+        println!("              recall by depth: {}", bands.join(", "));
+    }
     println!("path          {:.1} m reconstructed", r.path_length_m);
     println!(
         "time          {:.1} s simulated in {:.2} s wall ({:.1}x real time)",

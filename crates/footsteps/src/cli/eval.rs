@@ -1,7 +1,7 @@
 //! `footsteps eval`: every shipped scenario over N seeds (or `--random N` generated
 //! worlds), as a Markdown and a JSON table.
 
-use super::demo::{load_identifier, load_params, repo_root};
+use super::demo::{load_params, repo_root};
 use super::parallel;
 use super::progress::BatchProgress;
 use anyhow::Context;
@@ -22,6 +22,10 @@ pub struct EvalArgs {
     /// Tell people apart by geometry only, without the CNN (much faster).
     #[arg(long)]
     pub no_cnn: bool,
+    /// What the simulated camera hands the pipeline: `boxes` or `images` (rendered
+    /// frames for the real detector; needs the CNN). Default: each scenario's own.
+    #[arg(long, value_name = "boxes|images")]
+    pub camera: Option<footsteps_sim::CameraOutput>,
     /// Write the Markdown table here.
     #[arg(long, default_value = "out/eval/EVALUATION.md")]
     pub markdown: PathBuf,
@@ -123,11 +127,8 @@ pub fn run_one(
     params: &footsteps::follower::FollowerParams,
     no_cnn: bool,
 ) -> anyhow::Result<RunReport> {
-    let identifier = if super::demo::uses_cnn(no_cnn, params) {
-        Some(load_identifier(true, params)?)
-    } else {
-        None
-    };
+    let identifier =
+        super::demo::recogniser_for(scenario.sensors.camera.output, no_cnn, params, true)?;
     let options = RunOptions {
         seed,
         params: params.clone(),
@@ -152,8 +153,9 @@ pub fn run(args: EvalArgs) -> anyhow::Result<()> {
     let params = load_params(args.config.as_deref())?;
     let mut scenarios = Vec::new();
     for file in &files {
-        scenarios
-            .push(Scenario::load(file).with_context(|| format!("loading {}", file.display()))?);
+        let scenario =
+            Scenario::load(file).with_context(|| format!("loading {}", file.display()))?;
+        scenarios.push(super::demo::with_camera(scenario, args.camera));
     }
     let tasks: Vec<(usize, u64)> = (0..scenarios.len())
         .flat_map(|i| (1..=args.seeds).map(move |seed| (i, seed)))
@@ -197,9 +199,10 @@ pub fn run(args: EvalArgs) -> anyhow::Result<()> {
         })
         .collect();
     let command = format!(
-        "footsteps eval --seeds {}{}{}{}",
+        "footsteps eval --seeds {}{}{}{}{}",
         args.seeds,
         if args.no_cnn { " --no-cnn" } else { "" },
+        camera_flag(args.camera),
         args.config
             .as_ref()
             .map(|c| format!(" --config {}", c.display()))
@@ -233,6 +236,15 @@ pub fn run(args: EvalArgs) -> anyhow::Result<()> {
         print!("{markdown}");
     }
     Ok(())
+}
+
+/// The `--camera` flag as the command line gave it.
+pub fn camera_flag(camera: Option<footsteps_sim::CameraOutput>) -> &'static str {
+    match camera {
+        None => "",
+        Some(footsteps_sim::CameraOutput::Boxes) => " --camera boxes",
+        Some(footsteps_sim::CameraOutput::Images) => " --camera images",
+    }
 }
 
 /// A finished run in a few words for the progress lines: its worst problems, or "ok".

@@ -206,7 +206,8 @@ pub fn run(args: EvalArgs) -> anyhow::Result<()> {
         |&seed| -> anyhow::Result<(random_world::GeneratedWorld, RunReport)> {
             let world = random_world::generate(seed, &bank, crops_dir.as_deref())
                 .with_context(|| format!("generating random world {seed}"))?;
-            let report = run_one(&world.scenario, seed, &params, args.no_cnn)?;
+            let scenario = super::demo::with_camera(world.scenario.clone(), args.camera);
+            let report = run_one(&scenario, seed, &params, args.no_cnn)?;
             Ok((world, report))
         },
         |i, result| {
@@ -271,9 +272,10 @@ pub fn run(args: EvalArgs) -> anyhow::Result<()> {
     }
     let evaluation = RandomEvaluation {
         command: format!(
-            "footsteps eval --random {count} --seed {}{}{}",
+            "footsteps eval --random {count} --seed {}{}{}{}",
             args.seed,
             if args.no_cnn { " --no-cnn" } else { "" },
+            super::eval::camera_flag(args.camera),
             args.config
                 .as_ref()
                 .map(|c| format!(" --config {}", c.display()))

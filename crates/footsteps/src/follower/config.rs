@@ -235,6 +235,9 @@ pub struct RecognitionConfig {
     /// The folder of other people's crops whose embeddings are the KNN's negatives
     /// (relative to the config file); empty: the shipped `testdata/vision/gallery`.
     pub gallery_dir: String,
+    /// The image tracker between detection steps on camera frames: `"csrt"` (the
+    /// paper's choice), `"kcf"` or `"mosse"`.
+    pub image_tracker: String,
 }
 
 impl Default for RecognitionConfig {
@@ -249,6 +252,7 @@ impl Default for RecognitionConfig {
                 .name()
                 .into(),
             gallery_dir: String::new(),
+            image_tracker: footsteps_vision::track::TrackerKind::Csrt.name().into(),
         }
     }
 }
@@ -484,6 +488,13 @@ impl RobotConfig {
                 "recognition.engine",
                 format!("{:?}", r.engine),
                 "must be \"onnxruntime\" or \"tract\"",
+            )
+        })?;
+        params.image_tracker = r.image_tracker.parse().map_err(|_| {
+            bad(
+                "recognition.image_tracker",
+                format!("{:?}", r.image_tracker),
+                "must be \"csrt\", \"kcf\" or \"mosse\"",
             )
         })?;
 

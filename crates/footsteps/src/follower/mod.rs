@@ -48,7 +48,10 @@ use footsteps_estimation::fusion::FusionState;
 use footsteps_estimation::leader::{LeaderError, LeaderTracker, LeaderUpdate};
 use footsteps_estimation::localization::MapLocalizer;
 use footsteps_path::{ClothoidPath, PathError, PathReconstructor};
-use footsteps_vision::identify::{IdentifyError, LeaderIdentifier, LeaderPrior};
+use footsteps_vision::identify::{
+    IdentifierCounts, IdentifyError, LeaderEstimate as VisionEstimate, LeaderIdentifier,
+    LeaderPrior,
+};
 use thiserror::Error;
 
 /// Why the follower refused a message or could not be built.
@@ -109,6 +112,8 @@ pub struct Follower {
     state: FollowerState,
     fusion_state: FusionState,
     people_frames: usize,
+    /// The identification's answer to the last camera frame.
+    last_vision: Option<VisionEstimate>,
     /// The path-clock stamp of the last position the path recorded.
     path_clock: Option<Timestamp>,
     /// The last position the path recorded.
@@ -187,6 +192,7 @@ impl Follower {
             state: FollowerState::Bootstrap,
             fusion_state: FusionState::Confirming,
             people_frames: 0,
+            last_vision: None,
             path_clock: None,
             path_last: None,
             path_last_heading: None,
@@ -237,6 +243,17 @@ impl Follower {
     /// The latest scan's estimation result.
     pub fn last_update(&self) -> Option<&LeaderUpdate> {
         self.last_update.as_ref()
+    }
+
+    /// What the leader identification made of the last camera frame (its detections on a
+    /// detection step, the leader's box), if a CNN recogniser runs.
+    pub fn last_vision(&self) -> Option<&VisionEstimate> {
+        self.last_vision.as_ref()
+    }
+
+    /// What the leader identification has done so far, if a CNN recogniser runs.
+    pub fn identifier_counts(&self) -> Option<IdentifierCounts> {
+        self.identifier.as_ref().map(LeaderIdentifier::counts)
     }
 
     /// The best current robot pose in ⟨W⟩: localised at the last scan, moved on by odometry.
@@ -613,7 +630,9 @@ impl Follower {
             return Err(FollowerError::NoDetector);
         };
         let estimate = identifier.step_frame(frame.stamp, &frame.rgb, prior)?;
-        if let Some(leader) = estimate.leader
+        let leader = estimate.leader;
+        self.last_vision = Some(estimate);
+        if let Some(leader) = leader
             && let Ok(depth) = box_depth(&frame.depth, &leader.bbox, &CameraParams::default())
             && let depth_m = depth.depth_m
             && let Some(point) = box_to_lidar(

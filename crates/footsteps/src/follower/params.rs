@@ -64,6 +64,9 @@ pub struct FollowerParams {
     /// The engine the detector and the embedder run on. Default ONNX Runtime, which falls
     /// back to tract when its library is not there.
     pub inference_engine: footsteps_vision::engine::InferenceEngine,
+    /// The image tracker run between detection steps on camera frames. Default CSRT,
+    /// the paper's choice (§V).
+    pub image_tracker: footsteps_vision::track::TrackerKind,
     /// CNN or geometric recognition.
     pub recognition: Recognition,
     /// Added to the camera's depth at a leader box to reach the body's centre (m): a
@@ -163,6 +166,7 @@ impl Default for FollowerParams {
             knn: KnnParams::default(),
             embedder_input_px: (224, 224),
             inference_engine: footsteps_vision::engine::InferenceEngine::default(),
+            image_tracker: footsteps_vision::track::TrackerKind::Csrt,
             recognition: Recognition::default(),
             depth_to_body_centre_m: 0.2,
             prior_radius_px: 80.0,

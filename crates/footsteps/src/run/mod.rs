@@ -9,11 +9,16 @@
 mod cpu_clock;
 mod progress;
 mod score;
+mod vision_score;
 mod vision_stack;
 
 pub use score::{
     CollisionRecord, ExpectedCheck, IdentityScore, ROBOT_MOVING_M_S, RunReport, TimingStats,
     WRONG_TARGET_M,
+};
+pub use vision_score::{
+    DETECTION_MATCH_IOU, DepthBand, LEADER_BOX_MATCH_IOU, RECALL_MAX_DEPTH_M, RECALL_MIN_VISIBLE,
+    VisionScore,
 };
 pub use vision_stack::{VisionStackError, build_identifier, build_identifier_on};
 
@@ -243,6 +248,8 @@ pub fn run_pipeline_observed(
     let mut follower = Follower::new(params, start.robot, grid.as_ref(), identifier)?;
 
     let mut score = score::Scorer::new(start.robot.position(), sim.expected_events().to_vec());
+    let mut vision = vision_score::VisionScorer::default();
+    let mut rendered = false;
     score.set_footprint_radius(scenario.robot.params.footprint.bounding_radius());
     let mut traces = Traces::default();
     let mut marks = EventMarks::default();
@@ -270,16 +277,30 @@ pub fn run_pipeline_observed(
         }
         let mut camera_truth = out.camera_truth.iter();
         for message in &out.messages {
-            if let Message::People(_) = message {
-                let _ = camera_truth.next();
-            }
+            let truth = match message {
+                Message::People(_) | Message::Camera(_) => camera_truth.next(),
+                _ => None,
+            };
             let started = std::time::Instant::now();
             let cpu_started = cpu_clock::thread_cpu_s();
             let result = follower.handle(message);
             let cpu_s = cpu_clock::thread_cpu_s()
                 .zip(cpu_started)
                 .map(|(b, a)| b - a);
-            score.timing(message, started.elapsed().as_secs_f64(), cpu_s);
+            let wall_s = started.elapsed().as_secs_f64();
+            score.timing(message, wall_s, cpu_s);
+            if let (Message::Camera(_), Some(truth), Some(counts)) =
+                (message, truth, follower.identifier_counts())
+            {
+                rendered = true;
+                vision.frame(
+                    follower.last_vision().filter(|_| result.is_ok()),
+                    counts,
+                    truth,
+                    wall_s * 1e3,
+                    cpu_s.map(|s| s * 1e3),
+                );
+            }
             match result {
                 Ok(output) => {
                     observer.follower(message, &follower, &output);
@@ -385,7 +406,7 @@ pub fn run_pipeline_observed(
         .windows(2)
         .map(|w| w[0].distance(w[1]))
         .sum::<f64>();
-    let report = score.finish(
+    let mut report = score.finish(
         scenario.name.clone(),
         options.seed,
         sim.time().as_secs_f64(),
@@ -395,6 +416,7 @@ pub fn run_pipeline_observed(
         follower.path().map_or(0.0, |p| p.length()),
         walked_m,
     );
+    report.vision = rendered.then(|| vision.finish());
     Ok(PipelineRun { report, traces })
 }
 

@@ -77,6 +77,25 @@ pub struct TimingStats {
     pub cpu_p99_ms: Option<f64>,
 }
 
+impl TimingStats {
+    /// The statistics of `wall_ms`, with those of `cpu_ms` when it times the same
+    /// messages (as many samples); `None` without samples.
+    pub fn of(wall_ms: &[f64], cpu_ms: &[f64]) -> Option<Self> {
+        if wall_ms.is_empty() {
+            return None;
+        }
+        let (mean_ms, p99_ms) = mean_and_p99(wall_ms);
+        let cpu = (cpu_ms.len() == wall_ms.len()).then(|| mean_and_p99(cpu_ms));
+        Some(Self {
+            count: wall_ms.len(),
+            mean_ms,
+            p99_ms,
+            cpu_mean_ms: cpu.map(|c| c.0),
+            cpu_p99_ms: cpu.map(|c| c.1),
+        })
+    }
+}
+
 /// Everything a run is judged by. Keys are documented in docs/CLI.md.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct RunReport {
@@ -151,6 +170,9 @@ pub struct RunReport {
     pub path_length_m: f64,
     /// Pipeline time per message kind.
     pub timing: BTreeMap<String, TimingStats>,
+    /// The camera pipeline on rendered frames (`--camera images`); absent otherwise.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub vision: Option<super::vision_score::VisionScore>,
 }
 
 /// Accumulates the scores during a run.
@@ -472,23 +494,9 @@ impl Scorer {
         let timing = self
             .timings
             .iter()
-            .map(|(kind, ms)| {
-                let (mean_ms, p99_ms) = mean_and_p99(ms);
-                let cpu = self
-                    .cpu_timings
-                    .get(kind)
-                    .filter(|cpu| cpu.len() == ms.len())
-                    .map(|cpu| mean_and_p99(cpu));
-                (
-                    kind.clone(),
-                    TimingStats {
-                        count: ms.len(),
-                        mean_ms,
-                        p99_ms,
-                        cpu_mean_ms: cpu.map(|c| c.0),
-                        cpu_p99_ms: cpu.map(|c| c.1),
-                    },
-                )
+            .filter_map(|(kind, ms)| {
+                let cpu = self.cpu_timings.get(kind).map_or(&[][..], Vec::as_slice);
+                TimingStats::of(ms, cpu).map(|t| (kind.clone(), t))
             })
             .collect();
         RunReport {
@@ -529,6 +537,7 @@ impl Scorer {
             expected,
             path_length_m,
             timing,
+            vision: None,
         }
     }
 
