@@ -105,6 +105,9 @@ pub struct ScenarioSummary {
     pub wrong_target_s: f64,
     /// Time the leader was tracked, all runs (s).
     pub tracking_s: f64,
+    /// The camera pipeline on rendered frames (`--camera images`); absent otherwise.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub vision: Option<super::eval_vision::VisionSummary>,
 }
 
 /// The whole evaluation.
@@ -325,6 +328,7 @@ pub fn summarise(name: &str, runs: &[RunReport]) -> ScenarioSummary {
         completion_min: runs.iter().filter_map(|r| r.completion).fold(1.0, f64::min),
         wrong_target_s: runs.iter().map(|r| r.wrong_target_s).sum(),
         tracking_s: runs.iter().map(|r| r.tracking_s).sum(),
+        vision: super::eval_vision::summarise_vision(runs.iter().filter_map(|r| r.vision.as_ref())),
     }
 }
 
@@ -340,6 +344,18 @@ fn to_markdown(e: &Evaluation) -> String {
         "\nTotals: {runs} runs, {collisions} collisions ({moving} with the robot moving), {switches} identity switches. Error, wait and lag columns are the worst run per scenario; completion the least. Made with `{}` (recognition: {}).",
         e.command, e.recognition
     );
+    let vision: Vec<(String, super::eval_vision::VisionSummary)> = e
+        .scenarios
+        .iter()
+        .filter_map(|r| r.vision.clone().map(|v| (r.scenario.clone(), v)))
+        .collect();
+    if !vision.is_empty() {
+        let _ = writeln!(
+            s,
+            "\nThe camera pipeline on rendered frames (docs/CLI.md, `vision`):\n"
+        );
+        super::eval_vision::vision_table(&mut s, &vision);
+    }
     s
 }
 

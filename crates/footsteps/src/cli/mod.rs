@@ -5,6 +5,7 @@ pub mod detect;
 pub mod engine;
 pub mod eval;
 pub mod eval_random;
+pub mod eval_vision;
 pub mod figures;
 pub mod identify;
 pub mod interrupt;

@@ -525,14 +525,19 @@ impl CameraModel {
                 &mut self.rng,
             );
             let (cw, ch) = (crop.width() as f64, crop.height() as f64);
-            let u_first = s.u0.max(0.0).floor() as usize;
-            let u_last = (s.u1.ceil() as usize).min(w);
+            let box_h = (s.v_bottom - s.v_top).max(1e-9);
+            // The crop keeps its own proportions, centred on the body: a re-id crop frames
+            // the person with a margin, so squeezing it to the body's width would make
+            // them thin.
+            let box_w = (s.u1 - s.u0).max(box_h * cw / ch).max(1e-9);
+            let painted_u0 = 0.5 * (s.u0 + s.u1) - 0.5 * box_w;
+            let u_first = painted_u0.max(0.0).floor() as usize;
+            let u_last = ((painted_u0 + box_w).ceil().max(0.0) as usize).min(w);
             let v_first = s.v_top.max(0.0).floor() as usize;
-            let v_last = (s.v_bottom.ceil() as usize).min(h);
+            let v_last = (s.v_bottom.ceil().max(0.0) as usize).min(h);
             if u_first >= u_last || v_first >= v_last {
                 continue;
             }
-            let (box_w, box_h) = ((s.u1 - s.u0).max(1e-9), (s.v_bottom - s.v_top).max(1e-9));
             let shade = 0.55 + 0.45 * (-s.depth_m / 12.0).exp();
             let to_body = person.body - cam;
             for u in u_first..u_last {
@@ -543,7 +548,7 @@ impl CameraModel {
                 if along >= renderer.columns[u].distance_m {
                     continue;
                 }
-                let x = (u as f64 + 0.5 - s.u0) / box_w;
+                let x = (u as f64 + 0.5 - painted_u0) / box_w;
                 if !(0.0..1.0).contains(&x) {
                     continue;
                 }
@@ -742,7 +747,7 @@ mod tests {
         let px = frame.rgb.get_pixel(u, v).0;
         assert!(px[0] > 180 && px[1] < 40 && px[2] < 40, "{px:?}");
         assert!((depth_at(&frame, u, v) - 2.8).abs() < 1e-3);
-        assert!((depth_at(&frame, (b.x + b.w + 10.0) as u32, v) - 5.8).abs() < 0.1);
+        assert!((depth_at(&frame, (b.x + b.w + 20.0) as u32, v) - 5.8).abs() < 0.1);
     }
 
     #[test]
