@@ -105,8 +105,8 @@ pub struct ScenarioSummary {
     pub wrong_target_s: f64,
     /// Time the leader was tracked, all runs (s).
     pub tracking_s: f64,
-    /// The camera pipeline on rendered frames (`--camera images`); absent otherwise.
-    #[serde(skip_serializing_if = "Option::is_none")]
+    /// The camera pipeline on rendered frames (`--camera images`), summed; `None`
+    /// otherwise.
     pub vision: Option<super::eval_vision::VisionSummary>,
 }
 

@@ -170,8 +170,7 @@ pub struct RunReport {
     pub path_length_m: f64,
     /// Pipeline time per message kind.
     pub timing: BTreeMap<String, TimingStats>,
-    /// The camera pipeline on rendered frames (`--camera images`); absent otherwise.
-    #[serde(skip_serializing_if = "Option::is_none")]
+    /// The camera pipeline on rendered frames (`--camera images`); `None` otherwise.
     pub vision: Option<super::vision_score::VisionScore>,
 }
 
