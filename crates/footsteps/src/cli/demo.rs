@@ -129,8 +129,8 @@ pub fn repo_root() -> PathBuf {
     }
 }
 
-/// Loads the CNN recogniser with the identification, KNN and embedder settings of
-/// `params`, fetching the model files first if they are missing.
+/// Loads the CNN recogniser with the identification, KNN, embedder and gallery settings
+/// of `params`, fetching the model files first if they are missing.
 pub fn load_identifier(
     quiet: bool,
     params: &footsteps::follower::FollowerParams,
@@ -147,9 +147,13 @@ pub fn load_identifier(
         }
         footsteps_vision::models::ensure_models().context("fetching the model files")?;
     }
+    let gallery = params
+        .gallery_dir
+        .clone()
+        .unwrap_or_else(|| root.join("testdata/vision/gallery"));
     let (identifier, fallback) = build_identifier_on(
         params.inference_engine,
-        &root.join("testdata/vision/gallery"),
+        &gallery,
         params.identifier.clone(),
         params.knn.clone(),
         params.embedder_input_px,

@@ -490,6 +490,12 @@ impl RobotConfig {
                 "must be \"onnxruntime\" or \"tract\"",
             )
         })?;
+        params.gallery_dir = (!r.gallery_dir.is_empty()).then(|| {
+            Path::new(file)
+                .parent()
+                .unwrap_or(Path::new(""))
+                .join(&r.gallery_dir)
+        });
         params.image_tracker = r.image_tracker.parse().map_err(|_| {
             bad(
                 "recognition.image_tracker",
@@ -599,6 +605,28 @@ mod tests {
             .to_params("robot.toml")
             .unwrap();
         assert_eq!(params, FollowerParams::default());
+    }
+
+    #[test]
+    fn a_gallery_named_by_the_config_is_found_next_to_it() {
+        let cfg = RobotConfig::from_toml_str(
+            "[recognition]\ngallery_dir = \"people\"\n",
+            "/robots/r1/robot.toml",
+        )
+        .unwrap();
+        assert_eq!(
+            cfg.to_params("/robots/r1/robot.toml").unwrap().gallery_dir,
+            Some(std::path::PathBuf::from("/robots/r1/people")),
+            "a gallery is found next to the config that names it"
+        );
+        assert_eq!(
+            RobotConfig::from_toml_str("", "robot.toml")
+                .unwrap()
+                .to_params("robot.toml")
+                .unwrap()
+                .gallery_dir,
+            None
+        );
     }
 
     #[test]

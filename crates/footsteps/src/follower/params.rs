@@ -67,6 +67,10 @@ pub struct FollowerParams {
     /// The image tracker run between detection steps on camera frames. Default CSRT,
     /// the paper's choice (§V).
     pub image_tracker: footsteps_vision::track::TrackerKind,
+    /// The folder of other people's crops whose embeddings are the KNN's negatives, when
+    /// the robot config names one (resolved against the config file's folder). `None`:
+    /// the shipped `testdata/vision/gallery`.
+    pub gallery_dir: Option<std::path::PathBuf>,
     /// CNN or geometric recognition.
     pub recognition: Recognition,
     /// Added to the camera's depth at a leader box to reach the body's centre (m): a
@@ -167,6 +171,7 @@ impl Default for FollowerParams {
             embedder_input_px: (224, 224),
             inference_engine: footsteps_vision::engine::InferenceEngine::default(),
             image_tracker: footsteps_vision::track::TrackerKind::Csrt,
+            gallery_dir: None,
             recognition: Recognition::default(),
             depth_to_body_centre_m: 0.2,
             prior_radius_px: 80.0,
