@@ -344,18 +344,7 @@ fn to_markdown(e: &Evaluation) -> String {
         "\nTotals: {runs} runs, {collisions} collisions ({moving} with the robot moving), {switches} identity switches. Error, wait and lag columns are the worst run per scenario; completion the least. Made with `{}` (recognition: {}).",
         e.command, e.recognition
     );
-    let vision: Vec<(String, super::eval_vision::VisionSummary)> = e
-        .scenarios
-        .iter()
-        .filter_map(|r| r.vision.clone().map(|v| (r.scenario.clone(), v)))
-        .collect();
-    if !vision.is_empty() {
-        let _ = writeln!(
-            s,
-            "\nThe camera pipeline on rendered frames (docs/CLI.md, `vision`):\n"
-        );
-        super::eval_vision::vision_table(&mut s, &vision);
-    }
+    super::eval_vision::vision_section(&mut s, &e.scenarios);
     s
 }
 

@@ -338,6 +338,7 @@ fn to_markdown(e: &RandomEvaluation) -> String {
         e.failing_worlds
     );
     summary_table(&mut s, &e.summaries);
+    super::eval_vision::vision_section(&mut s, &e.summaries);
     let _ = writeln!(
         s,
         "\n| class | worlds | share | meaning |\n| --- | --- | --- | --- |"

@@ -104,6 +104,22 @@ pub fn summarise_vision<'a>(
     Some(s)
 }
 
+/// The camera pipeline's table under its heading, when any of `summaries` rendered
+/// frames; nothing otherwise.
+pub fn vision_section(s: &mut String, summaries: &[super::eval::ScenarioSummary]) {
+    let rows: Vec<(String, VisionSummary)> = summaries
+        .iter()
+        .filter_map(|r| r.vision.clone().map(|v| (r.scenario.clone(), v)))
+        .collect();
+    if !rows.is_empty() {
+        let _ = writeln!(
+            s,
+            "\nThe camera pipeline on rendered frames (docs/CLI.md, `vision`):\n"
+        );
+        vision_table(s, &rows);
+    }
+}
+
 /// The camera pipeline's table, one row per scenario that rendered frames.
 pub fn vision_table(s: &mut String, rows: &[(String, VisionSummary)]) {
     let _ = writeln!(
@@ -184,5 +200,22 @@ mod tests {
             "{table}"
         );
         assert!(summarise_vision(&[]).is_none());
+    }
+
+    #[test]
+    fn the_section_appears_only_when_a_scenario_rendered_frames() {
+        let boxes = super::super::eval::summarise("hallway", &[]);
+        let mut out = String::new();
+        vision_section(&mut out, std::slice::from_ref(&boxes));
+        assert!(out.is_empty(), "{out}");
+        let mut rendered = boxes.clone();
+        rendered.scenario = "lab".into();
+        rendered.vision = summarise_vision(&[score(4, 3, 3, 3)]);
+        vision_section(&mut out, &[boxes, rendered]);
+        assert!(
+            out.contains("rendered frames") && out.contains("| lab |"),
+            "{out}"
+        );
+        assert!(!out.contains("| hallway |"), "{out}");
     }
 }
