@@ -140,3 +140,28 @@ fn a_scenario_file_asks_for_images_by_name_and_an_unknown_output_is_refused() {
         }
     }
 }
+
+#[test]
+fn a_camera_that_hands_over_boxes_still_renders_on_request_and_keeps_its_boxes() {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios/hallway.toml");
+    let mut sim = Simulator::new(&Scenario::load(&path).unwrap(), 1).unwrap();
+    let (frame, truth) = sim.render_camera().unwrap();
+    frame.validate().unwrap();
+    assert!(
+        truth
+            .labels
+            .iter()
+            .any(|l| matches!(l.source, ObservationSource::Person(id) if id.is_leader()))
+    );
+    let mut kinds = (0, 0);
+    while sim.time().as_secs_f64() < 1.0 {
+        for m in sim.step(footsteps_core::Twist::ZERO).messages {
+            match m {
+                Message::People(_) => kinds.0 += 1,
+                Message::Camera(_) => kinds.1 += 1,
+                _ => {}
+            }
+        }
+    }
+    assert!(kinds.0 > 10 && kinds.1 == 0, "{kinds:?}");
+}
