@@ -102,6 +102,11 @@ pub struct ReplayArgs {
     /// Write the per-scan estimates as CSV `t,x,y,tracked` (scan LIDAR frame, t in s).
     #[arg(long)]
     pub estimates: Option<PathBuf>,
+    /// Write every confirmed person track per scan as CSV `t,track_id,x,y` (t: the
+    /// scan's stamp in s; x, y in the scan's LIDAR frame), for multi-person tracking
+    /// scores (`scripts/score-tracks.py`).
+    #[arg(long, value_name = "FILE.csv")]
+    pub tracks: Option<PathBuf>,
     /// The ground-truth topic: people tracks (ROS 1, default
     /// `/ground_truth_people_tracks`) or the leader's PoseStamped (MCAP, default
     /// `/ground_truth/leader_pose`). Without it in the bag nothing is scored.
@@ -233,6 +238,8 @@ struct ScanResult {
     frame: String,
     robot_from_lidar: Pose2,
     leader_in_lidar: Option<Point2>,
+    /// Every confirmed person track, `(id, position in the scan's LIDAR frame)`.
+    people_in_lidar: Vec<(u64, Point2)>,
 }
 
 /// Runs `footsteps replay`.
@@ -482,6 +489,8 @@ fn virtual_person(
 struct ScanOutcome {
     /// The leader estimate in the scan's LIDAR frame (`None` when not tracking).
     leader_in_lidar: Option<Point2>,
+    /// Every confirmed person track in the scan's LIDAR frame.
+    people_in_lidar: Vec<(u64, Point2)>,
     /// Whether the scan ended a track.
     lost: bool,
     /// Whether the scan started a track after an earlier one (re-acquisition).
@@ -585,9 +594,12 @@ impl LidarEngine {
             self.tracked_once = true;
         }
         let state = update.fusion.state.name();
+        let lidar_from_world = (update.world_from_robot * robot_from_lidar).inverse();
+        let people_in_lidar = confirmed_people(&update.people, lidar_from_world, 0);
         self.last_update = Some(update);
         Ok(ScanOutcome {
             leader_in_lidar,
+            people_in_lidar,
             lost,
             reacquired,
             state,
@@ -609,6 +621,8 @@ struct FollowerEngine {
     refused: usize,
     camera_frames: usize,
     events: Vec<(Timestamp, String)>,
+    /// Followers built before the current one.
+    generation: u64,
 }
 
 impl FollowerEngine {
@@ -664,6 +678,9 @@ impl FollowerEngine {
         }
         let mut follower = Follower::new(params, world_from_robot, None, identifier)
             .context("building the follower")?;
+        if self.follower.is_some() {
+            self.generation += 1;
+        }
         let odometry: Vec<Odometry> = if self.pending_odometry.is_empty() {
             self.last_odometry.iter().cloned().collect()
         } else {
@@ -720,6 +737,7 @@ impl FollowerEngine {
         let Some(update) = follower.last_update().filter(|_| output.is_some()) else {
             return Ok(ScanOutcome {
                 leader_in_lidar: None,
+                people_in_lidar: Vec::new(),
                 lost: false,
                 reacquired: false,
                 state: follower.state().name(),
@@ -733,6 +751,7 @@ impl FollowerEngine {
             .as_ref()
             .filter(|_| tracking)
             .map(|e| lidar_from_world * e.position);
+        let people_in_lidar = confirmed_people(&update.people, lidar_from_world, self.generation);
         let lost = was_tracking && !tracking;
         let reacquired = !was_tracking && tracking && self.tracked_once;
         if tracking {
@@ -770,11 +789,27 @@ impl FollowerEngine {
         }
         Ok(ScanOutcome {
             leader_in_lidar,
+            people_in_lidar,
             lost,
             reacquired,
             state,
         })
     }
+}
+
+/// The confirmed tracks of `people` (⟨W⟩) in a scan's LIDAR frame. Track ids of the
+/// Follower built `generation` times before are moved into their own range, so that a
+/// fresh Follower's tracks are never scored as the old one's.
+fn confirmed_people(
+    people: &[footsteps_core::TrackedPerson],
+    lidar_from_world: Pose2,
+    generation: u64,
+) -> Vec<(u64, Point2)> {
+    people
+        .iter()
+        .filter(|p| p.confirmed)
+        .map(|p| ((generation << 32) | p.id, lidar_from_world * p.position))
+        .collect()
 }
 
 /// The engine the replay runs.
@@ -917,6 +952,7 @@ fn replay(bag_path: &Path, args: &ReplayArgs) -> anyhow::Result<ReplayReport> {
             refused: 0,
             camera_frames: 0,
             events: Vec::new(),
+            generation: 0,
         }))
     };
     let mut election = Election {
@@ -1047,6 +1083,7 @@ fn replay(bag_path: &Path, args: &ReplayArgs) -> anyhow::Result<ReplayReport> {
                     frame,
                     robot_from_lidar,
                     leader_in_lidar: outcome.leader_in_lidar,
+                    people_in_lidar: outcome.people_in_lidar,
                 });
             }
             ReplayInput::People { frame, people } => {
@@ -1186,6 +1223,9 @@ fn replay(bag_path: &Path, args: &ReplayArgs) -> anyhow::Result<ReplayReport> {
 
     if let Some(path) = &args.estimates {
         write_estimates(path, &results)?;
+    }
+    if let Some(path) = &args.tracks {
+        write_tracks(path, &results)?;
     }
 
     let rmse_m = (!errors.is_empty())
@@ -1327,6 +1367,23 @@ fn write_estimates(path: &Path, results: &[ScanResult]) -> anyhow::Result<()> {
         out.flush()
     };
     write().with_context(|| format!("--estimates: writing {}", path.display()))
+}
+
+fn write_tracks(path: &Path, results: &[ScanResult]) -> anyhow::Result<()> {
+    let file = std::fs::File::create(path)
+        .with_context(|| format!("--tracks: creating {}", path.display()))?;
+    let write = || -> std::io::Result<()> {
+        let mut out = std::io::BufWriter::new(file);
+        writeln!(out, "t,track_id,x,y")?;
+        for r in results {
+            let t = r.stamp.as_secs_f64();
+            for (id, p) in &r.people_in_lidar {
+                writeln!(out, "{t:.6},{id},{:.4},{:.4}", p.x, p.y)?;
+            }
+        }
+        out.flush()
+    };
+    write().with_context(|| format!("--tracks: writing {}", path.display()))
 }
 
 #[cfg(test)]
