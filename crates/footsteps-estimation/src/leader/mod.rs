@@ -47,7 +47,7 @@ use crate::localization::{
     LocalizationError, LocalizationStats, LocalizationUpdate, MapLocalizer, SignedDistanceField,
 };
 use crate::people::{
-    LidarDetection, PeopleInput, PeopleTracker, PeopleTrackerParams, TrackerError,
+    CameraDetection, LidarDetection, PeopleInput, PeopleTracker, PeopleTrackerParams, TrackerError,
 };
 use footsteps_core::{
     LaserScan, MessageError, Odometry, Point2, Pose2, Timestamp, TrackedPerson, unicycle_step,
@@ -125,6 +125,18 @@ pub struct LeaderTrackerParams {
     pub map_structure_distance_m: f64,
     /// The tracker of every person around the robot.
     pub people: PeopleTrackerParams,
+    /// Which stage names the leader, default [`LeaderSource::Fusion`].
+    pub leader_source: LeaderSource,
+}
+
+/// Which stage names the leader that the world filter and the path follow.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum LeaderSource {
+    /// The single-leader fusion FSM (`fusion/`); the people tracker runs beside it.
+    #[default]
+    Fusion,
+    /// The people tracker's leader belief (`people/`); the fusion does not run.
+    People,
 }
 
 impl Default for LeaderTrackerParams {
@@ -140,6 +152,7 @@ impl Default for LeaderTrackerParams {
             use_filter_prior: true,
             map_structure_distance_m: 0.06,
             people: PeopleTrackerParams::default(),
+            leader_source: LeaderSource::Fusion,
         }
     }
 }
@@ -204,6 +217,8 @@ pub struct LeaderTracker {
     people: PeopleTracker,
     /// The people track marked as the leader's.
     leader_track: Option<u64>,
+    /// Whether the leader has been asked to wait (the alarm sounds).
+    leader_asked_to_wait: bool,
 }
 
 impl LeaderTracker {
@@ -291,6 +306,7 @@ impl LeaderTracker {
             stale_camera_points: 0,
             people: PeopleTracker::new(params.people)?,
             leader_track: None,
+            leader_asked_to_wait: false,
         })
     }
 
@@ -315,12 +331,24 @@ impl LeaderTracker {
 
     /// The fusion FSM's state.
     pub fn state(&self) -> FusionState {
-        self.fusion.state()
+        match self.params.leader_source {
+            LeaderSource::Fusion => self.fusion.state(),
+            LeaderSource::People => self.people.state(),
+        }
+    }
+
+    /// Tells the people tracker whether the leader has been asked to wait (the alarm
+    /// sounds and they heed it): unseen, they stand rather than walk on.
+    pub fn set_leader_asked_to_wait(&mut self, asked: bool) {
+        self.leader_asked_to_wait = asked;
     }
 
     /// Time per state and other fusion counters.
     pub fn fusion_stats(&self) -> &FusionStats {
-        self.fusion.stats()
+        match self.params.leader_source {
+            LeaderSource::Fusion => self.fusion.stats(),
+            LeaderSource::People => self.people.stats(),
+        }
     }
 
     /// The localiser's counters, when a map localiser is in use.
@@ -340,7 +368,14 @@ impl LeaderTracker {
     /// [`LeaderFusion::start_at`]).
     pub fn start_at(&mut self, point_in_lidar: Point2) -> Result<(), LeaderError> {
         let stamp = self.last_scan_stamp.unwrap_or(Timestamp::ZERO);
-        self.fusion.start_at(stamp, point_in_lidar)?;
+        match self.params.leader_source {
+            LeaderSource::Fusion => self.fusion.start_at(stamp, point_in_lidar)?,
+            LeaderSource::People => {
+                let odom = self.odom_at_last_scan.unwrap_or(Pose2::IDENTITY);
+                self.people
+                    .start_at(stamp, odom * self.robot_from_lidar, point_in_lidar)?;
+            }
+        }
         self.filter.reset();
         Ok(())
     }
@@ -389,8 +424,32 @@ impl LeaderTracker {
                 current: stamp,
             });
         }
+        if self.params.leader_source == LeaderSource::People {
+            self.on_camera_detections(
+                stamp,
+                &[CameraDetection {
+                    position_in_lidar: point_in_lidar,
+                    leader_probability: None,
+                    claims_leader: true,
+                }],
+            )?;
+        }
         self.camera = Some((stamp, point_in_lidar));
         self.last_camera_stamp = Some(stamp);
+        Ok(())
+    }
+
+    /// Gives the people tracker the people the camera saw at `stamp` (box centres at
+    /// their depth in ⟨L⟩, with the recogniser's leader probability where it judged
+    /// them), seen with the robot where odometry puts it then.
+    pub fn on_camera_detections(
+        &mut self,
+        stamp: Timestamp,
+        detections: &[CameraDetection],
+    ) -> Result<(), LeaderError> {
+        let odom = self.odometry_at(stamp).unwrap_or(Pose2::IDENTITY);
+        self.people
+            .on_camera(stamp, odom * self.robot_from_lidar, detections)?;
         Ok(())
     }
 
@@ -501,16 +560,19 @@ impl LeaderTracker {
         } else {
             None
         };
-        let was_tracking = self.fusion.state().is_tracking();
+        let was_tracking = self.state().is_tracking();
         let mut fusion = self.fusion.clone();
-        let out = fusion.step(&FusionInput {
-            stamp: scan.stamp,
-            clusters_in_lidar: &candidates,
-            clusters_partly_hidden: &partly_hidden,
-            camera_in_lidar: camera,
-            prev_lidar_from_lidar: motion,
-            prior_in_lidar: prior,
-        })?;
+        let fusion_out = match self.params.leader_source {
+            LeaderSource::Fusion => Some(fusion.step(&FusionInput {
+                stamp: scan.stamp,
+                clusters_in_lidar: &candidates,
+                clusters_partly_hidden: &partly_hidden,
+                camera_in_lidar: camera,
+                prev_lidar_from_lidar: motion,
+                prior_in_lidar: prior,
+            })?),
+            LeaderSource::People => None,
+        };
 
         // Everyone is tracked in the odometry frame (smooth); the supervisor takes them in
         // ⟨W⟩ through the localised pose of this scan.
@@ -523,15 +585,24 @@ impl LeaderTracker {
             odom_from_lidar: odom_from_robot * self.robot_from_lidar,
             detections: &detections,
             scan,
-            leader_asked_to_wait: false,
+            leader_asked_to_wait: self.leader_asked_to_wait,
             merged_beams: &merged_beams,
         })?;
-        let leader_track = people::leader_track(
-            &people_out,
-            out.cluster_index,
-            out.state.is_tracking(),
-            self.leader_track,
-        );
+        let (out, leader_track) = match fusion_out {
+            Some(out) => {
+                let track = people::leader_track(
+                    &people_out,
+                    out.cluster_index,
+                    out.state.is_tracking(),
+                    self.leader_track,
+                );
+                (out, track)
+            }
+            None => (
+                people::as_fusion_output(&people_out),
+                people_out.leader.map(|l| l.track_id),
+            ),
+        };
         let people = people::tracked_people(&people_out, world_from_odom, leader_track);
 
         let mut filter = self.filter.clone();

@@ -1,6 +1,7 @@
 //! The people tracker's output as the pipeline gives it on: confirmed tracks in ⟨W⟩, the
 //! leader's marked by the fusion's choice of candidate.
 
+use crate::fusion::FusionOutput;
 use crate::people::PeopleOutput;
 use footsteps_core::{Pose2, TrackedPerson};
 use nalgebra::Matrix2;
@@ -58,4 +59,23 @@ pub(super) fn tracked_people(
             }
         })
         .collect()
+}
+
+/// The people tracker's leader as the fusion's step would report it, for a pipeline
+/// whose leader is the tracker's belief: its state, the leader track's measurement,
+/// estimate, velocity and gate in ⟨L⟩, and the candidate it took.
+pub(super) fn as_fusion_output(out: &PeopleOutput) -> FusionOutput {
+    let leader = out.leader;
+    FusionOutput {
+        stamp: out.stamp,
+        state: out.state,
+        measurement_in_lidar: leader.and_then(|l| l.measurement_in_lidar),
+        leader_in_lidar: leader.map(|l| l.position_in_lidar),
+        velocity_in_lidar: leader.map(|l| l.velocity_in_lidar),
+        predicted_in_lidar: leader.map(|l| l.predicted_in_lidar),
+        gate_radius_m: leader.map_or(0.0, |l| l.gate_radius_m),
+        cluster_index: leader.and_then(|l| l.detection),
+        camera_rejected: out.camera_rejected,
+        skipped_non_finite: out.skipped_non_finite,
+    }
 }

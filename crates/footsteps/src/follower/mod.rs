@@ -352,6 +352,8 @@ impl Follower {
         scan: &LaserScan,
         events: &mut Vec<FollowerEvent>,
     ) -> Result<Option<LeaderEstimate>, FollowerError> {
+        self.tracker
+            .set_leader_asked_to_wait(self.alarm_since.is_some());
         let update = self.tracker.on_scan(scan)?;
         let robot_from_lidar = self.params.mounting.robot_from_lidar.to_transform();
         self.scan_in_robot.clear();
