@@ -178,3 +178,54 @@ fn the_robot_rests_the_following_distance_from_a_standing_leader() {
         "the robot rests {gap} m from the leader"
     );
 }
+
+#[test]
+fn a_leader_who_walks_off_sideways_from_the_bootstrap_is_followed() {
+    // The robot stands in the side corridor facing the hallway; the leader stands 1.8 m
+    // in front of it for the bootstrap, then turns left and walks down the hallway. The
+    // footsteps begin where the robot stands, so it drives to where the leader stood and
+    // then along their walk, rather than waiting beside a path that starts elsewhere.
+    let text = r#"
+name = "walks_off_sideways"
+description = "The leader turns 90 degrees after the bootstrap"
+map = "../maps/hallway.toml"
+appearance_dir = "../testdata/reid"
+duration_s = 30.0
+seed = 1
+
+[robot]
+start = [8.0, 2.6, -1.5708]
+
+[leader]
+appearance = "p"
+start = [8.0, 0.8, -1.5708]
+bootstrap_s = 5.0
+speed_m_s = 1.0
+route = [{ to = [9.0, 0.0] }, { to = [24.0, 0.0] }]
+"#;
+    let scenario = Scenario::from_toml_str(text, &repo().join("scenarios/walks_off_sideways.toml"))
+        .expect("scenario parses");
+    let options = RunOptions {
+        seed: 1,
+        ..RunOptions::default()
+    };
+    let report = run_pipeline(&scenario, &options, None, |_| {})
+        .expect("run")
+        .report;
+    let context = format!("{report:#?}");
+    assert!(
+        report.error_samples > 500,
+        "the robot never moved: {context}"
+    );
+    assert!(
+        report.completion.is_some_and(|c| c >= 0.9),
+        "completion {:?}: {context}",
+        report.completion
+    );
+    assert!(
+        report.error_max_m.is_some_and(|e| e <= 0.20),
+        "max {:?}: {context}",
+        report.error_max_m
+    );
+    assert_eq!(report.collisions, 0, "{context}");
+}

@@ -548,12 +548,29 @@ impl Follower {
         if self.path_clock.is_none() {
             // The footsteps the robot follows begin where it stands: it first drives to
             // where the leader stood for the bootstrap, whichever way they then walk off.
+            // That stretch is the straight line of sight the robot saw the leader along,
+            // so it is free; sampled as densely as a bridge, the footsteps' smoothing
+            // keeps it where it is instead of pulling its start toward the line the
+            // leader walks off along.
             let robot = self.world_from_robot().position();
-            if robot.distance(estimate.position) > self.params.path_standing_radius_m {
+            let gap_m = robot.distance(estimate.position);
+            if gap_m > self.params.path_standing_radius_m {
                 let update = self.reconstructor.offer(stamp, robot)?;
                 if update.recorded {
                     self.path_clock = Some(stamp);
                     self.path_last = Some(robot);
+                    let steps = (gap_m / self.params.path_bridge_step_m.max(1e-3)).ceil() as usize;
+                    let towards = (estimate.position - robot) * (1.0 / gap_m);
+                    for k in 1..steps {
+                        let point = LeaderEstimate {
+                            position: robot
+                                + (estimate.position - robot) * (k as f64 / steps as f64),
+                            // A walking speed, so that the standing filter lets it through.
+                            velocity: towards,
+                            ..*estimate
+                        };
+                        self.offer_to_path(stamp, &point)?;
+                    }
                 }
             }
         }
