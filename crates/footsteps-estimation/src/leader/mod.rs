@@ -606,11 +606,15 @@ impl LeaderTracker {
         let people = people::tracked_people(&people_out, world_from_odom, leader_track);
 
         let mut filter = self.filter.clone();
-        if !was_tracking && out.state.is_tracking() {
-            // A new track (bootstrap or re-acquisition): the old world estimate is stale.
+        let measurement_in_world = out.measurement_in_lidar.map(|m| world_from_lidar * m);
+        if (!was_tracking && out.state.is_tracking())
+            || (filter.is_faulted() && measurement_in_world.is_some())
+        {
+            // A new track (bootstrap or re-acquisition), or the leader measured again
+            // after a coast so long that the world estimate faulted (the fault waits for
+            // this re-initialisation): the old world estimate is stale.
             filter.reset();
         }
-        let measurement_in_world = out.measurement_in_lidar.map(|m| world_from_lidar * m);
         let filter_is_behind = filter.estimate().is_none_or(|e| e.stamp < scan.stamp);
         let estimate = match measurement_in_world {
             Some(m) if filter_is_behind => {

@@ -65,7 +65,7 @@ pub(super) fn tracked_people(
 /// whose leader is the tracker's belief: its state, the leader track's measurement,
 /// estimate, velocity and gate in ⟨L⟩, and the candidate it took.
 pub(super) fn as_fusion_output(out: &PeopleOutput) -> FusionOutput {
-    let leader = out.leader;
+    let leader = out.leader.filter(|_| out.state.is_tracking());
     FusionOutput {
         stamp: out.stamp,
         state: out.state,

@@ -671,11 +671,19 @@ impl PeopleTracker {
                     && t.camera_stamp
                         .is_some_and(|c| input.stamp.secs_since(c).abs() <= p.max_camera_age_s)
             });
-            match (lidar, camera) {
-                (true, true) => FusionState::Fused,
-                (true, false) => FusionState::LidarOnly,
-                (false, true) => FusionState::CameraOnly,
-                (false, false) => FusionState::Coasting,
+            // Unseen, the leader track's prediction is followed only while it is precise
+            // enough to be their footsteps; beyond that they are lost to the follower,
+            // though the track and its belief live on to find them again.
+            let usable = self
+                .tracks
+                .iter()
+                .any(|t| t.id == id && t.position_sigma_max() <= p.leader_usable_sigma_m);
+            match (lidar, camera, usable) {
+                (true, true, _) => FusionState::Fused,
+                (true, false, _) => FusionState::LidarOnly,
+                (false, true, _) => FusionState::CameraOnly,
+                (false, false, true) => FusionState::Coasting,
+                (false, false, false) => FusionState::Lost,
             }
         } else if leader.is_some() {
             FusionState::Coasting

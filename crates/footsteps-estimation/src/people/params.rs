@@ -71,6 +71,11 @@ pub struct PeopleTrackerParams {
     /// A track whose position standard deviation grows past this (m) has lost its
     /// person and is deleted, default 1.2.
     pub max_position_sigma_m: f64,
+    /// An unseen leader track is followed (`Coasting`) while its position standard
+    /// deviation is at most this (m), default 0.5, the world filter's fault bound: beyond
+    /// it the prediction is no longer usable as the leader's footsteps, and the leader
+    /// is `Lost` to the follower while the track lives on.
+    pub leader_usable_sigma_m: f64,
     /// Most tracks kept; the weakest tentative ones give way, default 64.
     pub max_tracks: usize,
     /// A track is the leader while its belief is at least this, default 0.5; below it on
@@ -141,6 +146,7 @@ impl Default for PeopleTrackerParams {
             delete_score_drop: 8.0,
             max_score: 40.0,
             max_position_sigma_m: 1.2,
+            leader_usable_sigma_m: 0.5,
             max_tracks: 64,
             leader_min_belief: 0.5,
             appearance_weight: 0.5,
@@ -180,6 +186,7 @@ impl PeopleTrackerParams {
             ("delete_score_drop", self.delete_score_drop),
             ("max_score", self.max_score),
             ("max_position_sigma_m", self.max_position_sigma_m),
+            ("leader_usable_sigma_m", self.leader_usable_sigma_m),
             ("unseen_leader_max_sigma_m", self.unseen_leader_max_sigma_m),
             ("waiting_stop_s", self.waiting_stop_s),
             ("waiting_psd_m2_s3", self.waiting_psd_m2_s3),
