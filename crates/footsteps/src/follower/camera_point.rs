@@ -1,6 +1,8 @@
 //! The geometry between the camera image and the LIDAR plane.
 
 use footsteps_core::{BoxPx, CameraIntrinsics, Isometry3, Point2, Point3};
+use footsteps_estimation::people::CameraDetection;
+use footsteps_vision::identify::{BoxSource, LeaderEstimate as VisionEstimate};
 
 /// The leader's body centre in ⟨L⟩ from a camera box and its depth along the optical
 /// axis: the box centre is unprojected at that depth and carried by `lidar_from_camera`.
@@ -38,6 +40,42 @@ pub fn lidar_to_pixel(
     let inside = (0.0..intrinsics.width_px as f64).contains(&u)
         && (0.0..intrinsics.height_px as f64).contains(&v);
     inside.then_some((u, v))
+}
+
+/// The people of a detection step as the people tracker takes them: every box with a
+/// depth at its body centre in ⟨L⟩ (`body_offset_m` past the depth), with the recogniser's
+/// leader probability where it judged the box by appearance, and the claim on the box the
+/// vision stage chose (`chosen`; its bootstrap box claims without a probability).
+pub fn judged_detections(
+    boxes: &[(BoxPx, f64)],
+    judged: &VisionEstimate,
+    chosen: Option<BoxPx>,
+    body_offset_m: f64,
+    intrinsics: &CameraIntrinsics,
+    lidar_from_camera: &Isometry3,
+) -> Vec<CameraDetection> {
+    boxes
+        .iter()
+        .filter_map(|(bbox, depth_m)| {
+            let position_in_lidar =
+                box_to_lidar(bbox, depth_m + body_offset_m, intrinsics, lidar_from_camera)?;
+            let claims_leader = chosen == Some(*bbox);
+            let leader_probability = match judged.leader.filter(|l| l.bbox == *bbox) {
+                Some(l) if l.source != BoxSource::Bootstrap => Some(l.confidence),
+                Some(_) => None,
+                None => judged
+                    .candidates
+                    .iter()
+                    .find(|c| c.bbox == *bbox)
+                    .and_then(|c| c.leader_probability),
+            };
+            Some(CameraDetection {
+                position_in_lidar,
+                leader_probability,
+                claims_leader,
+            })
+        })
+        .collect()
 }
 
 #[cfg(test)]

@@ -27,7 +27,7 @@ mod state;
 pub use bridge::{
     BridgeCounts, BridgeShape, HiddenStretch, MAX_END_TURN_RAD, MAX_LENGTH_OVER_CHORD, hidden_walk,
 };
-pub use camera_point::{box_to_lidar, lidar_to_pixel};
+pub use camera_point::{box_to_lidar, judged_detections, lidar_to_pixel};
 pub use config::{
     ConfigError, MAX_ACCEL_M_S2, MAX_DETECT_EVERY, MAX_LOESS_NEIGHBOURS, MAX_SPEED_M_S,
     MAX_TURN_RATE_RAD_S, RobotConfig, WAYPOINT_SPACING_RANGE_M,
@@ -39,13 +39,13 @@ use footsteps_control::{
     ControlInput, DriveMode, EstimatorStatus, EventKind, LeaderStatus, Supervisor,
 };
 use footsteps_core::{
-    BeamDirections, CameraFrame, CameraIntrinsics, LaserScan, Message, OccupancyGrid, Odometry,
-    PersonObservations, Point2, Pose2, Timestamp, Twist,
+    BeamDirections, BoxPx, CameraFrame, CameraIntrinsics, LaserScan, Message, OccupancyGrid,
+    Odometry, PersonObservations, Point2, Pose2, Timestamp, Twist,
 };
 use footsteps_estimation::camera::{CameraParams, box_depth};
 use footsteps_estimation::filter::LeaderEstimate;
 use footsteps_estimation::fusion::FusionState;
-use footsteps_estimation::leader::{LeaderError, LeaderTracker, LeaderUpdate};
+use footsteps_estimation::leader::{LeaderError, LeaderSource, LeaderTracker, LeaderUpdate};
 use footsteps_estimation::localization::MapLocalizer;
 use footsteps_path::{ClothoidPath, PathError, PathReconstructor};
 use footsteps_vision::identify::{
@@ -612,20 +612,40 @@ impl Follower {
             || self.fusion_state == FusionState::Lost
             || prior_in_lidar.is_none()
             || (self.people_frames - 1).is_multiple_of(self.params.identifier.detect_every.max(1));
-        let chosen = match self.identifier.as_mut().filter(|_| detection_step) {
+        let (chosen, judged) = match self.identifier.as_mut().filter(|_| detection_step) {
             Some(identifier) => {
                 let estimate = identifier.step_observations(people, prior)?;
-                estimate.leader.and_then(|leader| {
+                let chosen = estimate.leader.and_then(|leader| {
                     // The identifier returns the box; its depth comes with the observation.
                     people
                         .observations
                         .iter()
                         .find(|o| o.bbox == leader.bbox)
                         .and_then(|o| o.depth_m.map(|d| (o.bbox, d)))
-                })
+                });
+                (chosen, Some(estimate))
             }
-            None => self.geometric_choice(people, prior_in_lidar),
+            None => (self.geometric_choice(people, prior_in_lidar), None),
         };
+        if let Some(judged) = judged.filter(|_| self.leader_from_people()) {
+            // The leader belief weighs every box the recogniser judged, not only its choice.
+            let boxes: Vec<(BoxPx, f64)> = people
+                .observations
+                .iter()
+                .filter_map(|o| o.depth_m.map(|d| (o.bbox, d)))
+                .collect();
+            let detections = judged_detections(
+                &boxes,
+                &judged,
+                chosen.map(|(b, _)| b),
+                self.params.depth_to_body_centre_m,
+                &people.intrinsics,
+                &self.params.mounting.lidar_from_camera,
+            );
+            self.tracker
+                .on_camera_detections(people.stamp, &detections)?;
+            return Ok(());
+        }
         if let Some((bbox, depth_m)) = chosen
             && let Some(point) = box_to_lidar(
                 &bbox,
@@ -650,6 +670,37 @@ impl Follower {
         };
         let estimate = identifier.step_frame(frame.stamp, &frame.rgb, prior)?;
         let leader = estimate.leader;
+        if self.leader_from_people() && !estimate.candidates.is_empty() {
+            // A detection step: the leader belief weighs every box the recogniser judged.
+            let depth_params = CameraParams::default();
+            let boxes: Vec<(BoxPx, f64)> = estimate
+                .candidates
+                .iter()
+                .map(|c| c.bbox)
+                .chain(
+                    leader
+                        .map(|l| l.bbox)
+                        .filter(|b| estimate.candidates.iter().all(|c| c.bbox != *b)),
+                )
+                .filter_map(|bbox| {
+                    box_depth(&frame.depth, &bbox, &depth_params)
+                        .ok()
+                        .map(|d| (bbox, d.depth_m))
+                })
+                .collect();
+            let detections = judged_detections(
+                &boxes,
+                &estimate,
+                leader.map(|l| l.bbox),
+                self.params.depth_to_body_centre_m,
+                &frame.intrinsics,
+                &self.params.mounting.lidar_from_camera,
+            );
+            self.tracker
+                .on_camera_detections(frame.stamp, &detections)?;
+            self.last_vision = Some(estimate);
+            return Ok(());
+        }
         self.last_vision = Some(estimate);
         if let Some(leader) = leader
             && let Ok(depth) = box_depth(&frame.depth, &leader.bbox, &CameraParams::default())
@@ -664,6 +715,11 @@ impl Follower {
             self.tracker.on_camera_point(frame.stamp, point)?;
         }
         Ok(())
+    }
+
+    /// Whether the people tracker's leader belief names the leader (not the fusion).
+    fn leader_from_people(&self) -> bool {
+        self.tracker.params().leader_source == LeaderSource::People
     }
 
     /// The vision gate's prior: the filter's prediction in the image while the fusion
