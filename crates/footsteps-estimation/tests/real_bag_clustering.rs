@@ -7,8 +7,8 @@
 //! markers on `/visualization_marker` say so; `leg_tracker/Person` has no header), and
 //! belong to the last scan recorded before them. Per annotated person the test measures
 //! the distance from the truth to the nearest person-candidate cluster, the detection
-//! rate, and the distance to a [`LeaderFusion`] track started on the person's first
-//! annotation and carried by odometry (LIDAR only: the bag has no camera); over the
+//! rate, and the distance to the people tracker's leader elected on the person's
+//! first annotation, tracked in the odometry frame (LIDAR only: the bag has no camera); over the
 //! annotated scans it counts person-candidate clusters far from every annotation.
 //! The numbers are written up in `docs/evaluation/real-bag-clustering.md`; run with
 //! `--nocapture` to print the table.
@@ -19,7 +19,9 @@
 
 use footsteps_core::{LaserScan, Point2, Pose2, Timestamp};
 use footsteps_estimation::cluster::{ClusterParams, LaserClusterer};
-use footsteps_estimation::fusion::{FusionInput, FusionParams, LeaderFusion};
+use footsteps_estimation::people::{
+    LidarDetection, PeopleInput, PeopleTracker, PeopleTrackerParams,
+};
 use std::collections::BTreeMap;
 
 const FIXTURE: &str = concat!(
@@ -215,8 +217,13 @@ fn clusters_and_tracks_follow_the_annotated_people_of_the_real_bag() {
         .sum();
     let false_per_scan = false_clusters as f64 / annotated_scans.len() as f64;
 
-    // Tracking: one FSM per person, started on its first annotation, LIDAR only.
-    let laser_from_base = fx.base_from_laser.inverse();
+    // Tracking: the tracker of every person, its leader elected on each person's first
+    // annotation in turn, LIDAR only, in the odometry frame.
+    let outputs: Vec<_> = fx
+        .scans
+        .iter()
+        .map(|s| clusterer.cluster(s).unwrap())
+        .collect();
     for (&id, report) in people.iter_mut() {
         let mine: BTreeMap<usize, Point2> = fx
             .truth
@@ -226,28 +233,43 @@ fn clusters_and_tracks_follow_the_annotated_people_of_the_real_bag() {
             .collect();
         let (&first, &start) = mine.iter().next().unwrap();
         let &last = mine.keys().next_back().unwrap();
-        let mut fsm = LeaderFusion::new(FusionParams::default()).unwrap();
-        fsm.start_at(fx.scans[first].stamp, start).unwrap();
-        let mut odom_before = odometry_at(&fx.odometry, fx.scans[first].stamp);
-        for k in first + 1..=last {
-            let odom_now = odometry_at(&fx.odometry, fx.scans[k].stamp);
-            let motion = laser_from_base * odom_before.between(odom_now) * fx.base_from_laser;
-            odom_before = odom_now;
-            let out = fsm
-                .step(&FusionInput {
-                    stamp: fx.scans[k].stamp,
-                    clusters_in_lidar: &candidates[k],
-                    clusters_partly_hidden: &[],
-                    camera_in_lidar: None,
-                    prev_lidar_from_lidar: motion,
-                    prior_in_lidar: None,
+        let mut tracker = PeopleTracker::new(PeopleTrackerParams::default()).unwrap();
+        // The tracker has seen the scans before the first annotation, as on a robot.
+        for k in first.saturating_sub(20)..=last {
+            let scan = &fx.scans[k];
+            let odom_from_lidar = odometry_at(&fx.odometry, scan.stamp) * fx.base_from_laser;
+            let detections: Vec<LidarDetection> = outputs[k]
+                .person_candidates()
+                .map(|o| LidarDetection {
+                    position_in_lidar: o.centroid_in_lidar,
+                    kind: o.kind,
+                    partly_hidden: o.partly_hidden,
+                })
+                .collect();
+            let merged_beams = outputs[k].non_person_beams(scan.len());
+            let out = tracker
+                .step(&PeopleInput {
+                    stamp: scan.stamp,
+                    odom_from_lidar,
+                    detections: &detections,
+                    scan,
+                    leader_asked_to_wait: false,
+                    merged_beams: &merged_beams,
                 })
                 .unwrap();
-            if let Some(truth) = mine.get(&k) {
-                report.track_m.push(
-                    out.leader_in_lidar
-                        .map_or(f64::INFINITY, |p| p.distance(*truth)),
-                );
+            if k == first {
+                tracker
+                    .start_at(scan.stamp, odom_from_lidar, start)
+                    .unwrap();
+                continue;
+            }
+            if k > first
+                && let Some(truth) = mine.get(&k)
+            {
+                let leader = out.leader.filter(|_| out.state.is_tracking());
+                report
+                    .track_m
+                    .push(leader.map_or(f64::INFINITY, |l| l.position_in_lidar.distance(*truth)));
             }
         }
     }
@@ -302,8 +324,8 @@ fn clusters_and_tracks_follow_the_annotated_people_of_the_real_bag() {
         annotated_scans.len()
     );
 
-    // Bounds a little outside the measured figures (99.3 %, 0.089 m, 95.0 %, 0.090 m,
-    // 11.3 per scan), so that a regression in clustering or fusion fails here.
+    // Bounds a little outside the measured figures (99.3 %, 0.089 m, 94.3 %, 0.102 m,
+    // 11.8 per scan), so that a regression in clustering or tracking fails here.
     assert!(
         detected as f64 / annotations as f64 >= 0.97,
         "detection rate {detected}/{annotations}"

@@ -46,7 +46,7 @@ fn a_track_started_on_the_leader_follows_it_through_the_excerpt() {
     assert_eq!(report["scans"], 41);
     assert_eq!(report["scored_scans"], 10);
     assert_eq!(report["leader_id"], 1);
-    // Measured: RMSE 0.192 m, max 0.313 m, 9 of 10 annotated scans within 0.5 m, no
+    // Measured: RMSE 0.190 m, max 0.335 m, 9 of 10 annotated scans within 0.5 m, no
     // loss, no identity switch.
     let rmse = report["rmse_m"].as_f64().unwrap();
     let max = report["max_error_m"].as_f64().unwrap();
@@ -74,7 +74,7 @@ fn start_on_truth_infers_the_leader_the_run_would_score() {
     ]);
     assert_eq!(report["leader_id"], 1);
     let rmse = report["rmse_m"].as_f64().unwrap();
-    assert!((rmse - 0.192).abs() < 0.01, "rmse {rmse}");
+    assert!((rmse - 0.190).abs() < 0.01, "rmse {rmse}");
     assert!(report["not_scored_because"].is_null(), "{report}");
     let out = replay(&[bag.to_str().unwrap(), "--start-on-truth", "--lidar-only"]);
     let text = String::from_utf8_lossy(&out.stdout);

@@ -125,7 +125,7 @@ pub struct LeaderTrackerParams {
     pub map_structure_distance_m: f64,
     /// The tracker of every person around the robot.
     pub people: PeopleTrackerParams,
-    /// Which stage names the leader, default [`LeaderSource::Fusion`].
+    /// Which stage names the leader, default [`LeaderSource::People`].
     pub leader_source: LeaderSource,
 }
 
@@ -133,9 +133,9 @@ pub struct LeaderTrackerParams {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum LeaderSource {
     /// The single-leader fusion FSM (`fusion/`); the people tracker runs beside it.
-    #[default]
     Fusion,
     /// The people tracker's leader belief (`people/`); the fusion does not run.
+    #[default]
     People,
 }
 
@@ -152,7 +152,7 @@ impl Default for LeaderTrackerParams {
             use_filter_prior: true,
             map_structure_distance_m: 0.06,
             people: PeopleTrackerParams::default(),
-            leader_source: LeaderSource::Fusion,
+            leader_source: LeaderSource::People,
         }
     }
 }
@@ -371,7 +371,14 @@ impl LeaderTracker {
         match self.params.leader_source {
             LeaderSource::Fusion => self.fusion.start_at(stamp, point_in_lidar)?,
             LeaderSource::People => {
-                let odom = self.odom_at_last_scan.unwrap_or(Pose2::IDENTITY);
+                // Before the first scan the point is seen from where odometry puts the
+                // robot now, and stamped then, so the track starts in the odometry frame
+                // at the right place and time.
+                let (stamp, odom) = match (self.last_scan_stamp, &self.last_odometry) {
+                    (Some(_), _) => (stamp, self.odom_at_last_scan.unwrap_or(Pose2::IDENTITY)),
+                    (None, Some(o)) => (o.stamp, o.pose),
+                    (None, None) => (stamp, Pose2::IDENTITY),
+                };
                 self.people
                     .start_at(stamp, odom * self.robot_from_lidar, point_in_lidar)?;
             }

@@ -440,7 +440,15 @@ impl PeopleTracker {
             .min_by(|a, b| a.1.total_cmp(&b.1))
             .map(|(id, _)| id);
         let id = match near {
-            Some(id) => id,
+            Some(id) => {
+                // An operator's choice confirms the person, however new their track.
+                if let Some(t) = self.tracks.iter_mut().find(|t| t.id == id && !t.confirmed) {
+                    t.confirmed = true;
+                    t.score = t.score.max(self.params.confirm_score);
+                    t.best_score = t.best_score.max(t.score);
+                }
+                id
+            }
             None => {
                 let variance = self.params.lidar_pair_sigma_m.powi(2);
                 let id = self.spawn(at, variance);

@@ -929,6 +929,10 @@ fn replay(bag_path: &Path, args: &ReplayArgs) -> anyhow::Result<ReplayReport> {
             fusion.bootstrap_half_angle_rad = fusion
                 .bootstrap_half_angle_rad
                 .max(VIRTUAL_BOOTSTRAP_HALF_ANGLE_RAD);
+            let people = &mut params.tracker.people;
+            people.bootstrap_half_angle_rad = people
+                .bootstrap_half_angle_rad
+                .max(VIRTUAL_BOOTSTRAP_HALF_ANGLE_RAD);
         }
         let identifier = if camera_mode {
             // Raw frames need the SSD person detector on top of the recogniser.

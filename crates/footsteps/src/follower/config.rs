@@ -305,7 +305,7 @@ impl Default for FilterConfig {
         let f = footsteps_estimation::filter::LeaderFilterParams::default();
         Self {
             method: "gpb1".into(),
-            leader: "fusion".into(),
+            leader: "people".into(),
             fault_sigma_m: f.fault.max_position_sigma_m,
             fault_after_s: f.fault.max_duration_s,
         }
