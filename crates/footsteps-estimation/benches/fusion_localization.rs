@@ -1,10 +1,9 @@
-//! Speed of the fusion FSM step, map localisation per scan and the whole
-//! `LeaderTracker` per scan, on the simulator's hallway (1200-beam 360° scans).
+//! Speed of map localisation per scan and of the whole `LeaderTracker` per scan, on the
+//! simulator's hallway (1200-beam 360° scans).
 #![allow(missing_docs, clippy::unwrap_used)]
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use footsteps_core::{LaserScan, Message, Odometry, Point2, Pose2, Timestamp, Twist};
-use footsteps_estimation::fusion::{FusionInput, FusionParams, LeaderFusion};
+use footsteps_core::{LaserScan, Message, Odometry, Pose2, Twist};
 use footsteps_estimation::leader::{LeaderTracker, LeaderTrackerParams};
 use footsteps_estimation::localization::{LocalizerParams, MapLocalizer};
 use footsteps_sim::{Scenario, Simulator};
@@ -52,31 +51,7 @@ fn bench(c: &mut Criterion) {
         })
     });
 
-    // The FSM alone: one tracking step among 10 person candidates.
-    let clusters: Vec<Point2> = (0..10)
-        .map(|i| Point2::new(1.0 + 0.4 * i as f64, (i as f64 * 0.7).sin()))
-        .collect();
-    let mut fsm = LeaderFusion::new(FusionParams::default()).unwrap();
-    fsm.start_at(Timestamp::ZERO, clusters[2]).unwrap();
-    let mut k = 0i64;
-    c.bench_function("fusion_step_10_candidates", |b| {
-        b.iter(|| {
-            k += 1;
-            black_box(
-                fsm.step(&FusionInput {
-                    stamp: Timestamp::from_nanos(k * 50_000_000),
-                    clusters_in_lidar: black_box(&clusters),
-                    clusters_partly_hidden: &[],
-                    camera_in_lidar: Some(clusters[2]),
-                    prev_lidar_from_lidar: Pose2::IDENTITY,
-                    prior_in_lidar: None,
-                })
-                .unwrap(),
-            )
-        })
-    });
-
-    // The whole tracker per scan: clustering, localisation, fusion and GPB1.
+    // The whole tracker per scan: clustering, localisation, the people tracker and GPB1.
     let localizer = MapLocalizer::new(
         &grid,
         mounts.robot_from_lidar,

@@ -137,9 +137,10 @@ fn the_teach_loop_is_followed_to_its_end() {
 }
 
 /// The lab's bars over its first 20 seeds. The colleague whom the social force model walks
-/// past the leader (within a shoulder's width, head-on) takes the single-leader fusion's
-/// track in most runs (docs/EVALUATION.md: 20 switches, 3 collisions with the robot
-/// moving); issue 18's tracker of every person is the fix being built. Run with
+/// past the leader (within a shoulder's width, head-on) takes the leader's track in about
+/// half the runs (docs/EVALUATION.md: 9 switches in 20 runs, no collision); global
+/// nearest neighbour hands the colleague's detection to the leader where both gates
+/// overlap, and JPDA is the model for it. Run with
 /// `cargo test -p footsteps --test pipeline_scenarios -- --ignored`.
 #[test]
 #[ignore = "known failure: the colleague walking past the leader takes the track (issue 18)"]

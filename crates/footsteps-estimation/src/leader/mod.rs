@@ -1,37 +1,30 @@
 //! The leader in the world (§III-B + §III-D): one [`LeaderTracker`] that a pipeline feeds
-//! odometry, scans and the camera's leader points, and that answers where the leader is
-//! in ⟨L⟩ and in ⟨W⟩.
+//! odometry, scans and the camera's people, and that answers where the leader and everyone
+//! else is, in ⟨L⟩ and in ⟨W⟩.
 //!
 //! ```text
 //!  Odometry ──▶ on_odometry ─┐ (pose at the scan's time, extrapolated by the twist)
-//!  camera point in ⟨L⟩ ──▶ on_camera_point (kept until the next scan)
+//!  camera people in ⟨L⟩ ──▶ on_camera_point / on_camera_detections (to the tracker,
+//!                            in the odometry frame, kept for the next scan)
 //!  LaserScan ──▶ on_scan:
 //!      cluster (cluster.rs) ─▶ person candidates in ⟨L_k⟩
 //!      localise (MapLocalizer, or dead reckoning) ─▶ world_from_robot
 //!      with a map: candidates whose returns lie on its walls (a pillar) are dropped
-//!      prior = GPB1 predicted to the scan, through lidar_from_world ─▶ ⟨L_k⟩
-//!      fusion FSM (motion L_{k−1}→L_k from odometry, gate, state) ─▶ measurement in ⟨L_k⟩
+//!      people tracker (people/) in the odometry frame: every person a track with
+//!      velocity and covariance, the leader a belief over them ─▶ the leader track's
+//!      measurement and the paper's state
 //!      world_from_robot · robot_from_lidar · measurement ─▶ GPB1 update in ⟨W⟩
-//!      people tracker (people/) over the same candidates, in the odometry frame:
-//!      every person a track with velocity and covariance; the fusion's candidate marks
-//!      the leader's
 //!  ◀── LeaderUpdate { state, leader in ⟨L⟩ and ⟨W⟩, velocity, fault, robot pose, people }
 //! ```
 //!
-//! The people tracker gives the supervisor everyone around the robot (safety around
-//! people who move); the leader is the fusion's, and the track that took the fusion's
-//! candidate (or, while the fusion coasts, the track that took it last) is marked as the
-//! leader's. The tracker's own leader belief is not used here (docs/EVALUATION.md).
+//! The tracker works in the *odometry* frame (smooth, as the paper's eq. 1); the world
+//! filter uses the *localised* pose (drift-free). The filtered world position comes back,
+//! predicted to the next stamp, as [`LeaderTracker::prior_in_lidar`] for the vision gate.
 //!
-//! The local FSM uses the *odometry* increment between scans (smooth, as the paper's
-//! eq. 1), the world filter uses the *localised* pose (drift-free). The filtered world
-//! position comes back, predicted to the next stamp, as the prior that centres the fusion
-//! gate and as [`LeaderTracker::prior_in_lidar`] for the vision gate.
-//!
-//! Before the first odometry message the robot is taken to stand still. A camera point
-//! older than [`LeaderTrackerParams::max_camera_age_s`] at the scan is dropped. When the
-//! FSM loses the leader, the world filter only predicts (so its uncertainty grows and its
-//! fault monitor can stop the robot); when the FSM re-acquires, the filter restarts.
+//! Before the first odometry message the robot is taken to stand still. While the leader
+//! is lost the world filter only predicts (so its uncertainty grows and its fault monitor
+//! can stop the robot); when the leader is found again, or measured again after the
+//! filter faulted, the filter restarts.
 
 mod people;
 #[cfg(test)]
@@ -40,9 +33,7 @@ mod tests;
 
 use crate::cluster::{ClusterError, ClusterOutput, ClusterParams, LaserClusterer, Object};
 use crate::filter::{FilterError, LeaderEstimate, LeaderFilter, LeaderFilterParams};
-use crate::fusion::{
-    FusionError, FusionInput, FusionOutput, FusionParams, FusionState, FusionStats, LeaderFusion,
-};
+use crate::fusion::{FusionOutput, FusionState, FusionStats};
 use crate::localization::{
     LocalizationError, LocalizationStats, LocalizationUpdate, MapLocalizer, SignedDistanceField,
 };
@@ -61,9 +52,14 @@ pub enum LeaderError {
     /// The scan could not be clustered (a broken header).
     #[error(transparent)]
     Cluster(#[from] ClusterError),
-    /// The fusion FSM refused the step.
-    #[error(transparent)]
-    Fusion(#[from] FusionError),
+    /// A parameter is outside its domain.
+    #[error("leader tracker parameter `{name}` has invalid value {value}")]
+    InvalidParameter {
+        /// The field of [`LeaderTrackerParams`].
+        name: &'static str,
+        /// The offending value.
+        value: f64,
+    },
     /// The localiser refused the scan.
     #[error(transparent)]
     Localization(#[from] LocalizationError),
@@ -101,8 +97,6 @@ pub enum LeaderError {
 pub struct LeaderTrackerParams {
     /// LIDAR clustering.
     pub cluster: ClusterParams,
-    /// The fusion FSM.
-    pub fusion: FusionParams,
     /// The world filter (GPB1 by default).
     pub filter: LeaderFilterParams,
     /// Standard deviation (m) of a LIDAR leader measurement in ⟨W⟩, default 0.08: leg
@@ -110,49 +104,29 @@ pub struct LeaderTrackerParams {
     pub lidar_sigma_m: f64,
     /// Standard deviation (m) of a camera-only leader measurement, default 0.2 (depth).
     pub camera_sigma_m: f64,
-    /// Oldest camera point (s before the scan) still fused with it, default 0.15.
-    pub max_camera_age_s: f64,
     /// Longest extrapolation (s) of the last odometry to a scan's time by its twist,
     /// default 0.2; older odometry is used as it is.
     pub max_odometry_extrapolation_s: f64,
-    /// Whether the world filter's prediction centres the fusion gate, default true.
-    pub use_filter_prior: bool,
     /// With a map localiser, a person candidate whose returns lie on average within this
     /// distance (m) of the map's walls is the map's own structure (a pillar, a table leg)
     /// and not a person, default 0.06: a leg's surface is rarely this close to a wall,
     /// while returns off a mapped surface sit within the scan noise plus the localisation
     /// error of it. 0 keeps every candidate.
     pub map_structure_distance_m: f64,
-    /// The tracker of every person around the robot.
+    /// The tracker of every person around the robot and its leader belief.
     pub people: PeopleTrackerParams,
-    /// Which stage names the leader, default [`LeaderSource::People`].
-    pub leader_source: LeaderSource,
-}
-
-/// Which stage names the leader that the world filter and the path follow.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
-pub enum LeaderSource {
-    /// The single-leader fusion FSM (`fusion/`); the people tracker runs beside it.
-    Fusion,
-    /// The people tracker's leader belief (`people/`); the fusion does not run.
-    #[default]
-    People,
 }
 
 impl Default for LeaderTrackerParams {
     fn default() -> Self {
         Self {
             cluster: ClusterParams::default(),
-            fusion: FusionParams::default(),
             filter: LeaderFilterParams::default(),
             lidar_sigma_m: 0.08,
             camera_sigma_m: 0.2,
-            max_camera_age_s: 0.15,
             max_odometry_extrapolation_s: 0.2,
-            use_filter_prior: true,
             map_structure_distance_m: 0.06,
             people: PeopleTrackerParams::default(),
-            leader_source: LeaderSource::People,
         }
     }
 }
@@ -162,9 +136,9 @@ impl Default for LeaderTrackerParams {
 pub struct LeaderUpdate {
     /// The scan's stamp.
     pub stamp: Timestamp,
-    /// The fusion FSM's step (state, measurement, gate) in ⟨L_k⟩.
+    /// The leader track's evidence (state, measurement, gate) in ⟨L_k⟩.
     pub fusion: FusionOutput,
-    /// Person candidates of this scan (centroids in ⟨L_k⟩) that the FSM chose among.
+    /// Person candidates of this scan (centroids in ⟨L_k⟩).
     pub candidates_in_lidar: Vec<Point2>,
     /// The robot pose used for this scan.
     pub world_from_robot: Pose2,
@@ -202,7 +176,6 @@ enum PoseSource {
 pub struct LeaderTracker {
     params: LeaderTrackerParams,
     clusterer: LaserClusterer,
-    fusion: LeaderFusion,
     filter: LeaderFilter,
     pose_source: PoseSource,
     robot_from_lidar: Pose2,
@@ -211,9 +184,7 @@ pub struct LeaderTracker {
     /// The odometry pose at the previous scan, for the motion between scans.
     odom_at_last_scan: Option<Pose2>,
     last_scan_stamp: Option<Timestamp>,
-    camera: Option<(Timestamp, Point2)>,
     last_camera_stamp: Option<Timestamp>,
-    stale_camera_points: u64,
     people: PeopleTracker,
     /// The people track marked as the leader's.
     leader_track: Option<u64>,
@@ -272,28 +243,25 @@ impl LeaderTracker {
         for (name, value) in [
             ("lidar_sigma_m", params.lidar_sigma_m),
             ("camera_sigma_m", params.camera_sigma_m),
-            ("max_camera_age_s", params.max_camera_age_s),
             (
                 "max_odometry_extrapolation_s",
                 params.max_odometry_extrapolation_s,
             ),
         ] {
             if !(value.is_finite() && value > 0.0) {
-                return Err(FusionError::InvalidParameter { name, value }.into());
+                return Err(LeaderError::InvalidParameter { name, value });
             }
         }
         let structure = params.map_structure_distance_m;
         if !(structure.is_finite() && structure >= 0.0) {
-            return Err(FusionError::InvalidParameter {
+            return Err(LeaderError::InvalidParameter {
                 name: "map_structure_distance_m",
                 value: structure,
-            }
-            .into());
+            });
         }
         Ok(Self {
             params,
             clusterer: LaserClusterer::new(params.cluster)?,
-            fusion: LeaderFusion::new(params.fusion)?,
             filter: LeaderFilter::new(params.filter)?,
             pose_source,
             robot_from_lidar,
@@ -301,9 +269,7 @@ impl LeaderTracker {
             last_odometry: None,
             odom_at_last_scan: None,
             last_scan_stamp: None,
-            camera: None,
             last_camera_stamp: None,
-            stale_camera_points: 0,
             people: PeopleTracker::new(params.people)?,
             leader_track: None,
             leader_asked_to_wait: false,
@@ -329,12 +295,9 @@ impl LeaderTracker {
         self.world_from_robot
     }
 
-    /// The fusion FSM's state.
+    /// The paper's fusion state, derived from the leader track's evidence.
     pub fn state(&self) -> FusionState {
-        match self.params.leader_source {
-            LeaderSource::Fusion => self.fusion.state(),
-            LeaderSource::People => self.people.state(),
-        }
+        self.people.state()
     }
 
     /// Tells the people tracker whether the leader has been asked to wait (the alarm
@@ -343,12 +306,9 @@ impl LeaderTracker {
         self.leader_asked_to_wait = asked;
     }
 
-    /// Time per state and other fusion counters.
+    /// Time per state and other counters.
     pub fn fusion_stats(&self) -> &FusionStats {
-        match self.params.leader_source {
-            LeaderSource::Fusion => self.fusion.stats(),
-            LeaderSource::People => self.people.stats(),
-        }
+        self.people.stats()
     }
 
     /// The localiser's counters, when a map localiser is in use.
@@ -359,30 +319,19 @@ impl LeaderTracker {
         }
     }
 
-    /// Camera points dropped for arriving too long before the next scan.
-    pub fn stale_camera_points(&self) -> u64 {
-        self.stale_camera_points
-    }
-
-    /// Elects the leader at a point of the last scan's frame directly (see
-    /// [`LeaderFusion::start_at`]).
+    /// Elects the leader at a point of the last scan's frame directly (an operator's
+    /// choice, or an annotated start; see [`PeopleTracker::start_at`]).
     pub fn start_at(&mut self, point_in_lidar: Point2) -> Result<(), LeaderError> {
-        let stamp = self.last_scan_stamp.unwrap_or(Timestamp::ZERO);
-        match self.params.leader_source {
-            LeaderSource::Fusion => self.fusion.start_at(stamp, point_in_lidar)?,
-            LeaderSource::People => {
-                // Before the first scan the point is seen from where odometry puts the
-                // robot now, and stamped then, so the track starts in the odometry frame
-                // at the right place and time.
-                let (stamp, odom) = match (self.last_scan_stamp, &self.last_odometry) {
-                    (Some(_), _) => (stamp, self.odom_at_last_scan.unwrap_or(Pose2::IDENTITY)),
-                    (None, Some(o)) => (o.stamp, o.pose),
-                    (None, None) => (stamp, Pose2::IDENTITY),
-                };
-                self.people
-                    .start_at(stamp, odom * self.robot_from_lidar, point_in_lidar)?;
-            }
-        }
+        // Before the first scan the point is seen from where odometry puts the robot now,
+        // and stamped then, so the track starts in the odometry frame at the right place
+        // and time.
+        let (stamp, odom) = match (self.last_scan_stamp, &self.last_odometry) {
+            (Some(stamp), _) => (stamp, self.odom_at_last_scan.unwrap_or(Pose2::IDENTITY)),
+            (None, Some(o)) => (o.stamp, o.pose),
+            (None, None) => (Timestamp::ZERO, Pose2::IDENTITY),
+        };
+        self.people
+            .start_at(stamp, odom * self.robot_from_lidar, point_in_lidar)?;
         self.filter.reset();
         Ok(())
     }
@@ -411,8 +360,8 @@ impl LeaderTracker {
         Ok(())
     }
 
-    /// Stores the camera's leader point (box centre + depth, already in ⟨L⟩, from
-    /// [`crate::camera`]) for the next scan.
+    /// Gives the people tracker the camera's leader point (box centre + depth, already in
+    /// ⟨L⟩, from [`crate::camera`]), the vision stage's choice judged by geometry alone.
     pub fn on_camera_point(
         &mut self,
         stamp: Timestamp,
@@ -431,17 +380,14 @@ impl LeaderTracker {
                 current: stamp,
             });
         }
-        if self.params.leader_source == LeaderSource::People {
-            self.on_camera_detections(
-                stamp,
-                &[CameraDetection {
-                    position_in_lidar: point_in_lidar,
-                    leader_probability: None,
-                    claims_leader: true,
-                }],
-            )?;
-        }
-        self.camera = Some((stamp, point_in_lidar));
+        self.on_camera_detections(
+            stamp,
+            &[CameraDetection {
+                position_in_lidar: point_in_lidar,
+                leader_probability: None,
+                claims_leader: true,
+            }],
+        )?;
         self.last_camera_stamp = Some(stamp);
         Ok(())
     }
@@ -513,12 +459,6 @@ impl LeaderTracker {
             }
             (PoseSource::Odometry { .. }, None) => (self.world_from_robot, None),
         };
-        let motion = match (self.odom_at_last_scan, odom_now) {
-            (Some(before), Some(now)) => {
-                self.robot_from_lidar.inverse() * before.between(now) * self.robot_from_lidar
-            }
-            _ => Pose2::IDENTITY,
-        };
         let world_from_lidar = world_from_robot * self.robot_from_lidar;
         let structure = match &pose_source {
             PoseSource::Map(localizer) if self.params.map_structure_distance_m > 0.0 => {
@@ -545,7 +485,6 @@ impl LeaderTracker {
             .iter()
             .map(|o| o.centroid_in_lidar)
             .collect();
-        let partly_hidden: Vec<bool> = candidate_objects.iter().map(|o| o.partly_hidden).collect();
         let detections: Vec<LidarDetection> = candidate_objects
             .iter()
             .map(|o| LidarDetection {
@@ -554,32 +493,7 @@ impl LeaderTracker {
                 partly_hidden: o.partly_hidden,
             })
             .collect();
-        let camera = match self.camera {
-            Some((t, p)) if scan.stamp.secs_since(t).abs() <= self.params.max_camera_age_s => {
-                Some(p)
-            }
-            Some(_) => None,
-            None => None,
-        };
-        let prior = if self.params.use_filter_prior && self.fusion.state().is_tracking() {
-            self.prior_in_world(scan.stamp)
-                .map(|e| world_from_lidar.inverse() * e.position)
-        } else {
-            None
-        };
         let was_tracking = self.state().is_tracking();
-        let mut fusion = self.fusion.clone();
-        let fusion_out = match self.params.leader_source {
-            LeaderSource::Fusion => Some(fusion.step(&FusionInput {
-                stamp: scan.stamp,
-                clusters_in_lidar: &candidates,
-                clusters_partly_hidden: &partly_hidden,
-                camera_in_lidar: camera,
-                prev_lidar_from_lidar: motion,
-                prior_in_lidar: prior,
-            })?),
-            LeaderSource::People => None,
-        };
 
         // Everyone is tracked in the odometry frame (smooth); the supervisor takes them in
         // ⟨W⟩ through the localised pose of this scan.
@@ -595,21 +509,8 @@ impl LeaderTracker {
             leader_asked_to_wait: self.leader_asked_to_wait,
             merged_beams: &merged_beams,
         })?;
-        let (out, leader_track) = match fusion_out {
-            Some(out) => {
-                let track = people::leader_track(
-                    &people_out,
-                    out.cluster_index,
-                    out.state.is_tracking(),
-                    self.leader_track,
-                );
-                (out, track)
-            }
-            None => (
-                people::as_fusion_output(&people_out),
-                people_out.leader.map(|l| l.track_id),
-            ),
-        };
+        let out = people::as_fusion_output(&people_out);
+        let leader_track = people_out.leader.map(|l| l.track_id);
         let people = people::tracked_people(&people_out, world_from_odom, leader_track);
 
         let mut filter = self.filter.clone();
@@ -644,12 +545,7 @@ impl LeaderTracker {
         // A camera point stays usable until it ages out: the camera (15–30 Hz) and the
         // LIDAR (20 Hz) are not synchronised, and consuming a point with one scan would
         // leave every few scans without a box, breaking the bootstrap's run of agreements.
-        if self.camera.is_some() && camera.is_none() {
-            self.stale_camera_points += 1;
-            self.camera = None;
-        }
         self.pose_source = pose_source;
-        self.fusion = fusion;
         self.people = people_tracker;
         self.leader_track = leader_track;
         self.filter = filter;

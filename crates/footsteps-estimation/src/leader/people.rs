@@ -1,32 +1,10 @@
-//! The people tracker's output as the pipeline gives it on: confirmed tracks in ⟨W⟩, the
-//! leader's marked by the fusion's choice of candidate.
+//! The people tracker's output as the pipeline gives it on: confirmed tracks in ⟨W⟩ with
+//! the leader's marked, and the leader track's evidence in the paper's fusion states.
 
 use crate::fusion::FusionOutput;
 use crate::people::PeopleOutput;
 use footsteps_core::{Pose2, TrackedPerson};
 use nalgebra::Matrix2;
-
-/// The track that is the leader's after a scan: the one that took the fusion's candidate
-/// `leader_candidate`; when the fusion took none but still tracks (coasting, the camera
-/// alone), the track marked before, while it lives; otherwise none.
-pub(super) fn leader_track(
-    out: &PeopleOutput,
-    leader_candidate: Option<usize>,
-    fusion_tracking: bool,
-    previous: Option<u64>,
-) -> Option<u64> {
-    if !fusion_tracking {
-        return None;
-    }
-    match leader_candidate {
-        Some(index) => out
-            .tracks
-            .iter()
-            .find(|t| t.detection == Some(index))
-            .map(|t| t.id),
-        None => previous.filter(|id| out.tracks.iter().any(|t| t.id == *id)),
-    }
-}
 
 /// The confirmed tracks of `out` (tracked in the odometry frame) in ⟨W⟩; the leader's is
 /// `leader` (tentative or not: the leader is never left out), with belief 1.

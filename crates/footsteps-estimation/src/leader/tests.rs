@@ -193,14 +193,13 @@ fn messages_going_back_in_time_are_refused_and_change_nothing() {
 }
 
 #[test]
-fn stale_camera_points_are_not_fused() {
+fn a_stale_camera_point_does_not_elect_the_leader() {
     let mut tr = tracker(Pose2::IDENTITY);
     tr.on_camera_point(t(0.0), Point2::new(1.5, 0.0)).unwrap();
     let update = tr
         .on_scan(&scan_with_legs(t(1.0), &person(Point2::new(1.5, 0.0))))
         .unwrap();
     assert_eq!(update.fusion.state, FusionState::Confirming);
-    assert_eq!(tr.stale_camera_points(), 1);
 }
 
 /// Runs 20 s of empty scans after a bootstrap and returns the last update.

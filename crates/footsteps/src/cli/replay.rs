@@ -142,12 +142,6 @@ pub struct ReplayArgs {
     /// the front first. Later losses still re-acquire by the front rule.
     #[arg(long)]
     pub start_on_truth: bool,
-    /// Centre the fusion gate on the world filter's prediction (the tracker's default).
-    /// Off by default here: on `general_tracking_moving_1` it drags the gate off the
-    /// leader (`--lidar-only --start-on-truth` on testdata/io/tracking_moving_1_excerpt.bag:
-    /// RMSE 2.1 m with it, 0.19 m without).
-    #[arg(long)]
-    pub filter_prior: bool,
     /// Do not run the CNN on the bag's camera frames (the virtual camera stands in).
     #[arg(long)]
     pub no_cnn: bool,
@@ -198,7 +192,7 @@ struct ReplayReport {
     tracked_fraction: f64,
     /// Times the estimate went from the leader to nearer another annotated person.
     identity_switches: usize,
-    /// Times the fusion FSM dropped the track.
+    /// Times the leader was lost.
     losses: usize,
     /// Times a track started again after a loss (by the front rule).
     reacquisitions: usize,
@@ -911,10 +905,7 @@ fn replay(bag_path: &Path, args: &ReplayArgs) -> anyhow::Result<ReplayReport> {
     }
     let mut engine = if args.lidar_only {
         Engine::Lidar(LidarEngine {
-            params: LeaderTrackerParams {
-                use_filter_prior: args.filter_prior,
-                ..LeaderTrackerParams::default()
-            },
+            params: LeaderTrackerParams::default(),
             tracker: None,
             pending_odometry: Vec::new(),
             tracked_once: false,
@@ -922,13 +913,8 @@ fn replay(bag_path: &Path, args: &ReplayArgs) -> anyhow::Result<ReplayReport> {
         })
     } else {
         let mut params = super::demo::load_params(args.config.as_deref())?;
-        params.tracker.use_filter_prior = args.filter_prior;
         let camera_mode = source.has_camera() && !args.no_cnn;
         if !camera_mode {
-            let fusion = &mut params.tracker.fusion;
-            fusion.bootstrap_half_angle_rad = fusion
-                .bootstrap_half_angle_rad
-                .max(VIRTUAL_BOOTSTRAP_HALF_ANGLE_RAD);
             let people = &mut params.tracker.people;
             people.bootstrap_half_angle_rad = people
                 .bootstrap_half_angle_rad

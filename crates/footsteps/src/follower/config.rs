@@ -8,7 +8,6 @@ use super::params::{FollowerParams, Recognition};
 use footsteps_core::{Isometry3, Pose2};
 use footsteps_estimation::cluster::ClusterError;
 use footsteps_estimation::filter::FilterMethod;
-use footsteps_estimation::leader::LeaderSource;
 use serde::Deserialize;
 use std::path::Path;
 use thiserror::Error;
@@ -291,9 +290,6 @@ impl Default for PathConfig {
 pub struct FilterConfig {
     /// `"gpb1"` (the paper's), `"imm"`, `"cv"` or `"unicycle"`.
     pub method: String,
-    /// Who names the leader the filter follows: `"fusion"` (the single-leader FSM) or
-    /// `"people"` (the leader belief of the tracker of every person).
-    pub leader: String,
     /// Position uncertainty (1σ, m) above which the estimate is a fault…
     pub fault_sigma_m: f64,
     /// …when it lasts this long (s).
@@ -305,7 +301,6 @@ impl Default for FilterConfig {
         let f = footsteps_estimation::filter::LeaderFilterParams::default();
         Self {
             method: "gpb1".into(),
-            leader: "people".into(),
             fault_sigma_m: f.fault.max_position_sigma_m,
             fault_after_s: f.fault.max_duration_s,
         }
@@ -548,17 +543,6 @@ impl RobotConfig {
                     "filter.method",
                     format!("{other:?}"),
                     "must be \"gpb1\", \"imm\", \"cv\" or \"unicycle\"",
-                ));
-            }
-        };
-        params.tracker.leader_source = match fl.leader.as_str() {
-            "fusion" => LeaderSource::Fusion,
-            "people" => LeaderSource::People,
-            other => {
-                return Err(bad(
-                    "filter.leader",
-                    format!("{other:?}"),
-                    "must be \"fusion\" or \"people\"",
                 ));
             }
         };

@@ -3,11 +3,11 @@
 //! ```text
 //!  PersonObservations / CameraFrame ─▶ leader identification ─▶ box + depth ─▶ point in ⟨L⟩ ─┐
 //!  Odometry ─▶ LeaderTracker.on_odometry ─────────────────────────────────────────────────┤
-//!  LaserScan ─▶ LeaderTracker.on_scan (cluster, localise, fuse, GPB1) ─▶ leader in ⟨W⟩ ────┤
+//!  LaserScan ─▶ LeaderTracker.on_scan (cluster, localise, track, GPB1) ─▶ leader in ⟨W⟩ ───┤
 //!                                     └─▶ scan points in ⟨R⟩ (safety corridor)            │
 //!  leader in ⟨W⟩ ─▶ PathReconstructor (recorder, LOESS, resampling, G2 spline) ─▶ path     │
 //!  every odometry message ─▶ Supervisor.step(path, robot pose, scan, status) ─▶ Twist      │
-//!  filtered leader, predicted ─▶ back to the vision gate and the fusion gate ◀────────────┘
+//!  filtered leader, predicted ─▶ back to the vision gate ◀────────────────────────────────┘
 //! ```
 //!
 //! The robot pose used by the controller between scans is the pose localised at the last
@@ -45,7 +45,7 @@ use footsteps_core::{
 use footsteps_estimation::camera::{CameraParams, box_depth};
 use footsteps_estimation::filter::LeaderEstimate;
 use footsteps_estimation::fusion::FusionState;
-use footsteps_estimation::leader::{LeaderError, LeaderSource, LeaderTracker, LeaderUpdate};
+use footsteps_estimation::leader::{LeaderError, LeaderTracker, LeaderUpdate};
 use footsteps_estimation::localization::MapLocalizer;
 use footsteps_path::{ClothoidPath, PathError, PathReconstructor};
 use footsteps_vision::identify::{
@@ -330,8 +330,8 @@ impl Follower {
             _ if self.bridge_pending => LeaderStatus::Reacquired,
             _ => LeaderStatus::Tracked,
         };
-        // The world filter's fault stops the robot while the FSM still holds a track whose
-        // uncertainty has grown too large. Once the track is dropped (Lost) the filter
+        // The world filter's fault stops the robot while a leader track is still followed
+        // whose uncertainty has grown too large. Once the track is dropped (Lost) the filter
         // only predicts a leader nobody sees, so its fault is certain and says nothing
         // new: the robot then holds at the end of the footsteps with the alarm on (a
         // planned stop that still respects obstacles) instead of braking at once.
@@ -627,7 +627,7 @@ impl Follower {
             }
             None => (self.geometric_choice(people, prior_in_lidar), None),
         };
-        if let Some(judged) = judged.filter(|_| self.leader_from_people()) {
+        if let Some(judged) = judged {
             // The leader belief weighs every box the recogniser judged, not only its choice.
             let boxes: Vec<(BoxPx, f64)> = people
                 .observations
@@ -670,7 +670,7 @@ impl Follower {
         };
         let estimate = identifier.step_frame(frame.stamp, &frame.rgb, prior)?;
         let leader = estimate.leader;
-        if self.leader_from_people() && !estimate.candidates.is_empty() {
+        if !estimate.candidates.is_empty() {
             // A detection step: the leader belief weighs every box the recogniser judged.
             let depth_params = CameraParams::default();
             let boxes: Vec<(BoxPx, f64)> = estimate
@@ -715,11 +715,6 @@ impl Follower {
             self.tracker.on_camera_point(frame.stamp, point)?;
         }
         Ok(())
-    }
-
-    /// Whether the people tracker's leader belief names the leader (not the fusion).
-    fn leader_from_people(&self) -> bool {
-        self.tracker.params().leader_source == LeaderSource::People
     }
 
     /// The vision gate's prior: the filter's prediction in the image while the fusion

@@ -47,7 +47,7 @@ pub enum Recognition {
 pub struct FollowerParams {
     /// Sensor mounting.
     pub mounting: SensorMounting,
-    /// Clustering, fusion FSM, world filter.
+    /// Clustering, the tracker of every person, world filter.
     pub tracker: LeaderTrackerParams,
     /// Recorder, LOESS, resampling, spline.
     pub path: ReconstructorParams,

@@ -84,7 +84,7 @@ pub enum FollowerEvent {
         /// After.
         to: FollowerState,
     },
-    /// The fusion FSM changed state.
+    /// The paper's fusion state of the leader changed.
     Fusion {
         /// When.
         stamp: Timestamp,

@@ -1,14 +1,14 @@
-//! Bad input through the public API of the fusion, localisation and leader stages: every
+//! Bad input through the public API of the localisation and leader stages: every
 //! case has a defined outcome, a typed error or a documented skip, and none panics.
 //!
 //! | input | outcome |
 //! | --- | --- |
-//! | empty scan | clustered to nothing; FSM coasts; localiser keeps the odometry prediction (`TooFewPoints`) |
+//! | empty scan | clustered to nothing; the leader track coasts; localiser keeps the odometry prediction (`TooFewPoints`) |
 //! | all-NaN scan | the same |
 //! | beam count changes between scans | each scan is used on its own; the leader is found in the new scan |
 //! | scan / odometry / camera stamp going backwards | `TimeWentBackwards` naming the input; state unchanged |
 //! | NaN odometry pose | `InvalidOdometry` (tracker), `NonFinitePose` (localiser) |
-//! | NaN camera point | `NonFiniteCamera` (tracker); skipped and counted (FSM) |
+//! | NaN camera point | `NonFiniteCamera` (tracker) |
 //! | depth image of the wrong size | `CameraError::DepthSizeMismatch` from the projector; no camera point reaches fusion |
 
 #![allow(clippy::unwrap_used)]
@@ -18,9 +18,7 @@ use footsteps_core::{
     Pose2, Timestamp, Twist,
 };
 use footsteps_estimation::camera::{CameraError, CameraParams, CameraProjector};
-use footsteps_estimation::fusion::{
-    FusionError, FusionInput, FusionParams, FusionState, LeaderFusion,
-};
+use footsteps_estimation::fusion::FusionState;
 use footsteps_estimation::leader::{LeaderError, LeaderTracker, LeaderTrackerParams};
 use footsteps_estimation::localization::{
     LocalizationError, LocalizationStatus, LocalizerParams, MapLocalizer,
@@ -169,23 +167,8 @@ fn timestamps_going_backwards_are_refused_on_every_input() {
     assert_eq!(
         tr.fusion_stats().steps,
         before,
-        "a refused call must not step the FSM"
+        "a refused call must not step the tracker"
     );
-
-    let mut fsm = LeaderFusion::new(FusionParams::default()).unwrap();
-    let step = |stamp| FusionInput {
-        stamp,
-        clusters_in_lidar: &[],
-        clusters_partly_hidden: &[],
-        camera_in_lidar: None,
-        prev_lidar_from_lidar: Pose2::IDENTITY,
-        prior_in_lidar: None,
-    };
-    fsm.step(&step(t(2.0))).unwrap();
-    assert!(matches!(
-        fsm.step(&step(t(1.0))),
-        Err(FusionError::TimeWentBackwards { .. })
-    ));
 }
 
 #[test]

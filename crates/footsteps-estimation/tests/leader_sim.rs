@@ -1,5 +1,6 @@
-//! Fusion in simulation, through the whole [`LeaderTracker`] (clustering, map
-//! localisation, the fusion FSM and the GPB1 world filter), over several seeds:
+//! The leader in simulation, through the whole [`LeaderTracker`] (clustering, map
+//! localisation, the tracker of every person with its leader belief and the GPB1 world
+//! filter), over several seeds:
 //!
 //! - `c_right_turn`: the leader turns sharply right around a corner and leaves the
 //!   camera's 69° cone; the LIDAR must carry the track until the camera sees the leader
@@ -9,7 +10,7 @@
 //!
 //! The camera stage is emulated by a perfect identifier (the observation the simulator
 //! labels as the leader, projected by `camera::CameraProjector`), so these tests isolate
-//! the fusion: the LIDAR side (clusters of simulated legs) is real code on real geometry.
+//! the tracking: the LIDAR side (clusters of simulated legs) is real code on real geometry.
 
 #![allow(clippy::unwrap_used)]
 
@@ -22,24 +23,24 @@ use footsteps_estimation::leader::{LeaderTracker, LeaderTrackerParams};
 use footsteps_estimation::localization::{LocalizerParams, MapLocalizer};
 use footsteps_sim::Simulator;
 
-/// What one run measured, from the first scan the FSM tracked on.
+/// What one run measured, from the first scan the leader was tracked on.
 #[derive(Debug, Default)]
 struct Run {
     tracked_scans: usize,
     lost_scans: usize,
-    /// Scans on which the FSM's leader estimate was nearer a pedestrian than the leader.
+    /// Scans on which the leader estimate was nearer a pedestrian than the leader.
     switched_scans: usize,
     /// The longest run of such consecutive scans: a switch of the track, as opposed to a
     /// single scan where the occluded leader's place is taken by a merged leg pair.
     longest_switch_scans: usize,
-    /// Largest distance between the FSM's local estimate and the true leader (m).
+    /// Largest distance between the leader track's local estimate and the true leader (m).
     max_local_error_m: f64,
     /// RMS distance between the world filter's estimate and the true leader (m).
     rms_world_error_m: f64,
     /// Seconds spent in LidarOnly while the camera had no leader observation.
     lidar_only_without_camera_s: f64,
     /// Seconds the true leader was outside the camera's horizontal field of view while
-    /// the FSM still tracked it within 0.5 m.
+    /// the leader track still followed it within 0.5 m.
     tracked_outside_cone_s: f64,
     /// Closest a moving pedestrian (one with a route) came to the line of sight from the
     /// LIDAR to the leader (m), and when (s).
@@ -258,7 +259,7 @@ fn crossing_pedestrian_does_not_steal_the_track() {
     }
 }
 
-/// The leader's own start: the FSM elects the person standing in front, not a bystander.
+/// The leader's own start: the tracker elects the person standing in front, not a bystander.
 #[test]
 fn bootstrap_elects_the_leader_within_the_first_seconds() {
     let scenario = support::scenario("c_right_turn");
