@@ -1,6 +1,8 @@
 //! The leader identification state machine (see the module docs of [`crate::identify`]).
 
-use footsteps_core::{BoxPx, PersonObservations, RgbImage, Timestamp};
+use footsteps_core::{BoxPx, CameraIntrinsics, PersonObservations, RgbImage, Timestamp};
+
+use super::front::front_cost;
 
 use super::gate::{drift_radius_px, inside_gate};
 use super::{
@@ -43,6 +45,8 @@ pub struct LeaderIdentifier {
     /// The other people's boxes at the previous bootstrap step, already learnt as
     /// negatives: the same person in the next frame is not embedded again.
     bootstrap_others: Vec<BoxPx>,
+    /// The camera's intrinsics, once known: where a box's person stands.
+    camera: Option<CameraIntrinsics>,
     counts: IdentifierCounts,
 }
 
@@ -92,6 +96,7 @@ impl LeaderIdentifier {
             tracking: false,
             rejected: Vec::new(),
             bootstrap_others: Vec::new(),
+            camera: None,
             counts: IdentifierCounts::default(),
         })
     }
@@ -145,6 +150,12 @@ impl LeaderIdentifier {
         self.previous = Some(stamp);
         self.start.get_or_insert(stamp);
         Ok(())
+    }
+
+    /// The camera's intrinsics for the frames that follow (the bootstrap places each
+    /// box's person with them to find who stands in front; observations carry their own).
+    pub fn set_camera(&mut self, intrinsics: CameraIntrinsics) {
+        self.camera = Some(intrinsics);
     }
 
     /// Processes one camera frame: detection, or the tracker between detections.
@@ -223,6 +234,7 @@ impl LeaderIdentifier {
         prior: Option<LeaderPrior>,
     ) -> Result<LeaderEstimate, IdentifyError> {
         self.advance_clock(observations.stamp)?;
+        self.camera = Some(observations.intrinsics);
         let valid: Vec<_> = observations
             .observations
             .iter()
@@ -280,16 +292,28 @@ impl LeaderIdentifier {
         stamp: Timestamp,
         inputs: &[Input],
     ) -> Result<LeaderEstimate, IdentifyError> {
-        let largest = inputs
-            .iter()
-            .enumerate()
-            .max_by(|a, b| {
-                a.1.bbox
-                    .area()
-                    .total_cmp(&b.1.bbox.area())
-                    .then(b.0.cmp(&a.0))
-            })
-            .map(|(i, _)| i);
+        // The person most likely to stand in front of the robot (front.rs); without the
+        // camera's intrinsics nothing says where a box's person stands, and the largest
+        // box, the nearest person, is the paper's choice.
+        let largest = match self.camera {
+            Some(camera) => inputs
+                .iter()
+                .enumerate()
+                .map(|(i, input)| (i, front_cost(&input.bbox, &camera, &self.params)))
+                .filter(|(_, cost)| cost.is_finite())
+                .min_by(|a, b| a.1.total_cmp(&b.1).then(a.0.cmp(&b.0)))
+                .map(|(i, _)| i),
+            None => inputs
+                .iter()
+                .enumerate()
+                .max_by(|a, b| {
+                    a.1.bbox
+                        .area()
+                        .total_cmp(&b.1.bbox.area())
+                        .then(b.0.cmp(&a.0))
+                })
+                .map(|(i, _)| i),
+        };
         // The leader's box is embedded every frame (a positive each time); another
         // person's only when new, i.e. not overlapping one of the previous frame's others
         // by `rejected_iou` (a near copy of a negative already learnt).

@@ -35,9 +35,11 @@
 //! [`footsteps_core::PersonObservations`] ([`LeaderIdentifier::step_observations`]: boxes
 //! and optional crops, every call a detection step, no tracker).
 
+mod front;
 mod gate;
 mod machine;
 
+pub use front::front_cost;
 pub use gate::{drift_radius_px, inside_gate};
 pub use machine::LeaderIdentifier;
 
@@ -71,6 +73,15 @@ pub struct IdentifierParams {
     /// With a prior, boxes whose leader probability is within this margin of the best are
     /// ranked by distance to the prior instead. Default 0.1.
     pub ambiguity_margin: f64,
+    /// Where the leader stands for the bootstrap ([`front_cost`]): standard deviation (m)
+    /// across the camera's axis, default 0.3, about a body's half width: they stand in
+    /// front of the robot, not beside it.
+    pub bootstrap_across_sigma_m: f64,
+    /// …and along it (m), default 2.0: at a conversational distance, nearer more likely.
+    pub bootstrap_along_sigma_m: f64,
+    /// Height (m) of a standing person's box, to place a box's person by its height,
+    /// default 1.7.
+    pub person_height_m: f64,
 }
 
 impl Default for IdentifierParams {
@@ -83,6 +94,9 @@ impl Default for IdentifierParams {
             min_gate_widths: 0.5,
             rejected_iou: 0.5,
             ambiguity_margin: 0.1,
+            bootstrap_across_sigma_m: 0.3,
+            bootstrap_along_sigma_m: 2.0,
+            person_height_m: 1.7,
         }
     }
 }

@@ -50,7 +50,7 @@ use footsteps_estimation::localization::MapLocalizer;
 use footsteps_path::{ClothoidPath, PathError, PathReconstructor};
 use footsteps_vision::identify::{
     IdentifierCounts, IdentifyError, LeaderEstimate as VisionEstimate, LeaderIdentifier,
-    LeaderPrior,
+    LeaderPrior, front_cost,
 };
 use thiserror::Error;
 
@@ -668,6 +668,7 @@ impl Follower {
         let Some(identifier) = self.identifier.as_mut() else {
             return Err(FollowerError::NoDetector);
         };
+        identifier.set_camera(frame.intrinsics);
         let estimate = identifier.step_frame(frame.stamp, &frame.rgb, prior)?;
         let leader = estimate.leader;
         if !estimate.candidates.is_empty() {
@@ -753,7 +754,7 @@ impl Follower {
         })
     }
 
-    /// The geometric recogniser: the largest box while bootstrapping, afterwards the box
+    /// The geometric recogniser: the box in front while bootstrapping, afterwards the box
     /// nearest the filter's prediction within the gate, and without a prediction (the
     /// leader lost) the box nearest the leader's last known position.
     fn geometric_choice(
@@ -767,9 +768,16 @@ impl Follower {
             .iter()
             .filter_map(|o| o.depth_m.filter(|_| o.bbox.is_valid()).map(|d| (o.bbox, d)));
         match prior_in_lidar {
-            None if self.fusion_state == FusionState::Confirming => {
-                usable.max_by(|a, b| a.0.area().total_cmp(&b.0.area()))
-            }
+            // Bootstrapping: the person most likely to stand in front of the robot, as the
+            // recogniser judges it (`front_cost`).
+            None if self.fusion_state == FusionState::Confirming => usable
+                .map(|(bbox, d)| {
+                    let cost = front_cost(&bbox, &people.intrinsics, &self.params.identifier);
+                    (bbox, d, cost)
+                })
+                .filter(|(_, _, cost)| cost.is_finite())
+                .min_by(|a, b| a.2.total_cmp(&b.2))
+                .map(|(bbox, d, _)| (bbox, d)),
             // Lost: the person nearest where the leader, last seen walking, has got to
             // (their velocity carried on for at most `geometric_reacquire_horizon_s`), so
             // that the fusion can re-acquire them (it still needs several box–cluster
