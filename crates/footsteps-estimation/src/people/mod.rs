@@ -29,7 +29,7 @@
 //! the belief).
 //!
 //! **Bootstrap**: the leader is elected when a confirmed track inside the bootstrap cone
-//! agrees with the camera's leader point (the box the vision stage chose: the largest
+//! agrees with the camera's leader point (the box the vision stage chose: the one in front
 //! during its bootstrap) on `bootstrap_min_matches` scans spanning
 //! `bootstrap_min_duration_s`, as the paper's leader stands in front of the robot.
 //!

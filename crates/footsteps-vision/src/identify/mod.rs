@@ -2,7 +2,9 @@
 //! machine that turns detections, appearance and an image tracker into the leader's box.
 //!
 //! * **Bootstrap** (`bootstrap_s`, Δt in the paper): every frame is a detection step; the
-//!   largest box is the leader and its embedding becomes a positive of the KNN (with a
+//!   box of the person most likely standing in front of the robot ([`front_cost`]; the
+//!   largest box, as in the paper, when the camera's intrinsics are unknown) is the
+//!   leader and its embedding becomes a positive of the KNN (with a
 //!   gallery negative drawn alongside); the other boxes are certainly not the leader and
 //!   become negatives (each person once: a box overlapping one of the previous frame's
 //!   other boxes is not embedded again).
@@ -128,7 +130,7 @@ pub struct LeaderPrior {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Phase {
-    /// Collecting the leader's appearance (largest box = leader).
+    /// Collecting the leader's appearance (the box in front = leader).
     Bootstrap,
     /// Following: gate + KNN at detection steps, tracker in between.
     Following,
@@ -148,7 +150,7 @@ impl Phase {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
 #[serde(rename_all = "snake_case")]
 pub enum BoxSource {
-    /// The largest detection of a bootstrap frame.
+    /// The detection of a bootstrap frame taken for the leader (the one in front).
     Bootstrap,
     /// A detection accepted by the gate and the KNN.
     Detection,

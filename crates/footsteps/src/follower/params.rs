@@ -37,7 +37,7 @@ pub enum Recognition {
     #[default]
     Cnn,
     /// Geometry only: the box whose LIDAR-frame position is nearest the filter's
-    /// prediction (the largest box during bootstrap). Cheap; for CPU-starved robots and
+    /// prediction (the box in front during bootstrap). Cheap; for CPU-starved robots and
     /// fast evaluations.
     Geometric,
 }
