@@ -14,7 +14,7 @@
 //!      costs, Kuhn–Munkres), misses and new people at their own costs
 //!   4. update; track scores (log-likelihood ratio person/clutter) confirm, then delete
 //!   5. unassigned candidates start tentative tracks (never within a body of a person
-//!      just updated); tracks nearer than two bodies can be are one person, merged
+//!      just updated); tracks likelier one person than two bodies side by side merge
 //!   6. camera points: a second assignment onto the tracks; position and appearance
 //!  leader belief (belief.rs): swaps of confirmed tracks in step 3, appearance of step 6,
 //!  drops, and tracks newly confirmed (someone new, or the unseen leader reappearing)
@@ -918,9 +918,14 @@ impl PeopleTracker {
         self.tracks = keep;
     }
 
-    /// Two tracks whose centres are nearer than `min_person_separation_m` are one person:
-    /// the weaker (tentative before confirmed, then lower score) goes, its belief to the
-    /// other.
+    /// Two tracks that are likelier one person than two are merged: the weaker (tentative
+    /// before confirmed, then lower score) goes, its belief to the other. Two people's
+    /// centres are at least `min_person_separation_m` apart, so two confirmed tracks at
+    /// distance d are one person when d is nearer to 0 than to that separation (the
+    /// difference of their estimates is one Gaussian in both cases, about 0 or about the
+    /// nearest layout of two bodies, so with even odds the test is d below half the
+    /// separation, whatever the covariances). A tentative track within the separation of
+    /// another is that person's leg or half body, born while their track missed a scan.
     fn merge_duplicates(&mut self) {
         let p = self.params;
         let mut gone: Vec<u64> = Vec::new();
@@ -931,7 +936,12 @@ impl PeopleTracker {
                 if gone.contains(&ta.id) || gone.contains(&tb.id) {
                     continue;
                 }
-                if (ta.position() - tb.position()).norm() >= p.min_person_separation_m {
+                let one_person_within_m = if ta.confirmed && tb.confirmed {
+                    0.5 * p.min_person_separation_m
+                } else {
+                    p.min_person_separation_m
+                };
+                if (ta.position() - tb.position()).norm() >= one_person_within_m {
                     continue;
                 }
                 let a_wins = (ta.confirmed, ta.score) >= (tb.confirmed, tb.score);

@@ -58,7 +58,8 @@ pub struct PeopleTrackerParams {
     pub gate_mahalanobis_sq: f64,
     /// Two people's centres are never closer than this (m), default 0.4: a detection this
     /// near a track that was just updated is that person's (a leg, a half body), never a
-    /// new person.
+    /// new person, and two confirmed tracks are one person only when they are nearer to
+    /// each other than to this separation.
     pub min_person_separation_m: f64,
     /// Track score (log-likelihood ratio of person against clutter) at which a tentative
     /// track is confirmed, default 6.9 (ln 1000); at least two scans are needed whatever

@@ -153,6 +153,61 @@ fn each_walker_gets_a_confirmed_track_with_their_velocity() {
 }
 
 #[test]
+fn two_people_walking_side_by_side_keep_their_own_tracks() {
+    // Shoulder to shoulder, 0.45 m between centres; each stride sways the leg-pair centres
+    // 6 cm towards each other and back, so for half a second at a time they are measured
+    // nearer than two bodies can stand.
+    let mut world = World::new(Point2::new(2.0, 0.0));
+    let mut leader_track = None;
+    for k in 0..120 {
+        let t = k as f64 * DT_S;
+        let sway = if (k / 5) % 2 == 0 { 0.06 } else { -0.06 };
+        let leader = Point2::new(2.0 + 0.9 * t, 0.0);
+        let companion = Point2::new(2.0 + 0.9 * t, -0.45);
+        let discs = [(leader, 0.2), (companion, 0.2)];
+        let stamp = Timestamp::from_secs_f64(world.t_s + DT_S);
+        world.t_s += DT_S;
+        let detections: Vec<LidarDetection> = [
+            Point2::new(leader.x, leader.y - sway),
+            Point2::new(companion.x, companion.y + sway),
+        ]
+        .iter()
+        .map(|p| LidarDetection {
+            position_in_lidar: *p,
+            kind: ObjectKind::LegPair,
+            partly_hidden: false,
+        })
+        .collect();
+        let out = world
+            .tracker
+            .step(&PeopleInput {
+                stamp,
+                odom_from_lidar: Pose2::IDENTITY,
+                detections: &detections,
+                scan: &scan_of(&discs, stamp),
+                leader_asked_to_wait: false,
+                merged_beams: &[],
+            })
+            .unwrap();
+        let at = leader_position(&out).expect("the leader stays tracked");
+        assert!(
+            (at - leader).norm() < 0.15,
+            "scan {k}: leader estimate {at:?}, leader at {leader:?}, companion at {companion:?}"
+        );
+        let id = out.leader.unwrap().track_id;
+        assert_eq!(
+            *leader_track.get_or_insert(id),
+            id,
+            "scan {k}: the leader's track changed"
+        );
+        if k >= 10 {
+            let confirmed = out.tracks.iter().filter(|t| t.confirmed).count();
+            assert_eq!(confirmed, 2, "scan {k}: {} confirmed tracks", confirmed);
+        }
+    }
+}
+
+#[test]
 fn crossing_walkers_do_not_exchange_the_leader() {
     // The leader walks along +x, another person crosses their path along +y, passing
     // 0.5 m in front at the moment of crossing.
