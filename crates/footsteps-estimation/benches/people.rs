@@ -40,10 +40,17 @@ fn bench(c: &mut Criterion) {
         let t = k as f64 * dt;
         let stamp = Timestamp::from_secs_f64(t);
         let detections: Vec<LidarDetection> = (0..PEOPLE)
-            .map(|i| LidarDetection {
-                position_in_lidar: person(i, t),
-                kind: ObjectKind::LegPair,
-                partly_hidden: false,
+            .map(|i| {
+                let at = person(i, t);
+                LidarDetection {
+                    position_in_lidar: at,
+                    kind: ObjectKind::LegPair,
+                    partly_hidden: false,
+                    legs_in_lidar: Some([
+                        Point2::new(at.x, at.y - 0.12),
+                        Point2::new(at.x, at.y + 0.12),
+                    ]),
+                }
             })
             .collect();
         if k.is_multiple_of(2) {

@@ -244,6 +244,7 @@ fn clusters_and_tracks_follow_the_annotated_people_of_the_real_bag() {
                     position_in_lidar: o.centroid_in_lidar,
                     kind: o.kind,
                     partly_hidden: o.partly_hidden,
+                    legs_in_lidar: o.leg_centres_in_lidar,
                 })
                 .collect();
             let merged_beams = outputs[k].non_person_beams(scan.len());

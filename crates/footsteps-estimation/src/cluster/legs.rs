@@ -113,15 +113,18 @@ pub(super) fn merge_legs(clusters: &[Cluster], params: &ClusterParams, wrap: boo
             Some(j) => {
                 let d = &clusters[j];
                 let across = pair_width(c, d);
+                let legs = [
+                    object_centre(c, true, params),
+                    object_centre(d, true, params),
+                ];
                 Object {
-                    centroid_in_lidar: (object_centre(c, true, params)
-                        + object_centre(d, true, params))
-                        * 0.5,
+                    centroid_in_lidar: (legs[0] + legs[1]) * 0.5,
                     width_m: across,
                     point_count: c.point_count + d.point_count,
                     kind: ObjectKind::LegPair,
                     first_cluster: i,
                     second_cluster: Some(j),
+                    leg_centres_in_lidar: Some(legs),
                     is_person_candidate: true,
                     partly_hidden: false,
                 }
@@ -133,6 +136,7 @@ pub(super) fn merge_legs(clusters: &[Cluster], params: &ClusterParams, wrap: boo
                 kind: ObjectKind::Single,
                 first_cluster: i,
                 second_cluster: None,
+                leg_centres_in_lidar: None,
                 is_person_candidate: c.width_m <= params.max_person_width_m,
                 partly_hidden: false,
             },

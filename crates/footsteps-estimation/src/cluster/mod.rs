@@ -150,6 +150,9 @@ pub struct Object {
     pub first_cluster: usize,
     /// Index of the second leg for a [`ObjectKind::LegPair`].
     pub second_cluster: Option<usize>,
+    /// The centres of a [`ObjectKind::LegPair`]'s two legs (m, ⟨L⟩), first and second
+    /// cluster, each placed as `centroid_in_lidar` places a single leg.
+    pub leg_centres_in_lidar: Option<[Point2; 2]>,
     /// Whether the object is person-sized: a leg pair, or a single cluster no wider than
     /// [`ClusterParams::max_person_width_m`].
     pub is_person_candidate: bool,

@@ -491,6 +491,7 @@ impl LeaderTracker {
                 position_in_lidar: o.centroid_in_lidar,
                 kind: o.kind,
                 partly_hidden: o.partly_hidden,
+                legs_in_lidar: o.leg_centres_in_lidar,
             })
             .collect();
         let was_tracking = self.state().is_tracking();

@@ -7,7 +7,9 @@
 //!  with covariances (range-dependent; partly hidden wider)│   wide along the ray) ─┐
 //!                                                        ▼                         ▼
 //!  tracks: one constant-velocity Kalman filter each, in the odometry frame ⟨O⟩
-//!   1. predict every track to the scan
+//!   1. predict every track to the scan; a leg pair whose two legs belong to two
+//!      confirmed people (legs.rs) becomes one leg of each, and a person's two single
+//!      legs one pair
 //!   2. detection probability of each from the scan itself (hidden behind something
 //!      nearer → a miss is expected)
 //!   3. global assignment of candidates to tracks (Mahalanobis gate, −2 log-likelihood
@@ -39,6 +41,7 @@
 
 mod assign;
 mod belief;
+mod legs;
 mod motion;
 mod params;
 mod visibility;
@@ -99,6 +102,9 @@ pub struct LidarDetection {
     pub kind: ObjectKind,
     /// Whether something nearer hides part of it (its centroid may be off its centre).
     pub partly_hidden: bool,
+    /// The centres of a leg pair's two legs (m, ⟨L⟩): two people side by side can show
+    /// a pair made of one leg of each, which the tracker splits.
+    pub legs_in_lidar: Option<[Point2; 2]>,
 }
 
 /// A person the camera saw, at their depth, in the LIDAR frame at the frame's time.
@@ -195,6 +201,25 @@ pub struct PeopleOutput {
     pub camera_rejected: bool,
     /// Non-finite candidates and camera points skipped.
     pub skipped_non_finite: usize,
+}
+
+/// A LIDAR candidate of this scan as the tracker measures with it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Candidate {
+    /// Index in [`PeopleInput::detections`].
+    source: usize,
+    /// Where it lies in ⟨L⟩ (m).
+    in_lidar: Point2,
+    /// Where it lies in ⟨O⟩ (m).
+    position: Vector2<f64>,
+    /// Its round measurement variance (m²).
+    variance: f64,
+    /// A leg pair or a single cluster (a split leg is single).
+    kind: ObjectKind,
+    /// Whether something nearer hides part of it.
+    partly_hidden: bool,
+    /// Whether it is one leg of a pair split between two people.
+    split: bool,
 }
 
 /// One person's track.
@@ -335,18 +360,158 @@ impl PeopleTracker {
         self.leader
     }
 
-    fn measurement_covariance(&self, d: &LidarDetection) -> f64 {
+    fn measurement_covariance(&self, kind: ObjectKind, partly_hidden: bool, at: Point2) -> f64 {
         let p = &self.params;
-        let base = if d.partly_hidden {
+        let base = if partly_hidden {
             p.partly_hidden_sigma_m
         } else {
-            match d.kind {
+            match kind {
                 ObjectKind::LegPair => p.lidar_pair_sigma_m,
                 ObjectKind::Single => p.lidar_single_sigma_m,
             }
         };
-        let sigma = base + p.lidar_sigma_per_m * d.position_in_lidar.norm();
+        let sigma = base + p.lidar_sigma_per_m * at.norm();
         sigma * sigma
+    }
+
+    /// The scan's candidates in ⟨O⟩, a leg pair whose legs belong to two of the
+    /// `predicted` confirmed people split into its two legs.
+    fn candidates(
+        &self,
+        input: &PeopleInput<'_>,
+        predicted: &[(Vector2<f64>, Matrix2<f64>)],
+        skipped: &mut usize,
+    ) -> Vec<Candidate> {
+        let p = &self.params;
+        let odom_from_lidar = input.odom_from_lidar;
+        let to_odom = |q: Point2| {
+            let z = odom_from_lidar * q;
+            Vector2::new(z.x, z.y)
+        };
+        let confirmed: Vec<legs::Prediction> = self
+            .tracks
+            .iter()
+            .zip(predicted)
+            .filter(|(t, _)| t.confirmed)
+            .map(|(_, x)| *x)
+            .collect();
+        let mut out = Vec::with_capacity(input.detections.len() + 2);
+        for (i, d) in input.detections.iter().enumerate() {
+            if !d.position_in_lidar.is_finite() {
+                *skipped += 1;
+                continue;
+            }
+            let split = d.legs_in_lidar.filter(|l| {
+                l.iter().all(|q| q.is_finite())
+                    && legs::belong_to_two_people(
+                        &[to_odom(l[0]), to_odom(l[1])],
+                        &confirmed,
+                        p.lidar_single_sigma_m * p.lidar_single_sigma_m,
+                        p.gate_mahalanobis_sq,
+                        p.min_person_separation_m,
+                    )
+            });
+            match split {
+                Some(legs) => {
+                    for leg in legs {
+                        out.push(self.candidate(
+                            odom_from_lidar,
+                            i,
+                            leg,
+                            ObjectKind::Single,
+                            d.partly_hidden,
+                            true,
+                        ));
+                    }
+                }
+                None => out.push(self.candidate(
+                    odom_from_lidar,
+                    i,
+                    d.position_in_lidar,
+                    d.kind,
+                    d.partly_hidden,
+                    false,
+                )),
+            }
+        }
+        self.pair_legs_of_one_person(out, &confirmed, odom_from_lidar)
+    }
+
+    /// A leg split off a pair and a lone leg that belong to the same person (and to no one
+    /// else's leg) are that person's two legs: one pair candidate at their midpoint.
+    fn pair_legs_of_one_person(
+        &self,
+        mut candidates: Vec<Candidate>,
+        confirmed: &[legs::Prediction],
+        odom_from_lidar: Pose2,
+    ) -> Vec<Candidate> {
+        let p = &self.params;
+        let owners: Vec<Option<usize>> = candidates
+            .iter()
+            .map(|c| {
+                (c.kind == ObjectKind::Single)
+                    .then(|| {
+                        legs::owner(
+                            &c.position,
+                            confirmed,
+                            p.lidar_single_sigma_m * p.lidar_single_sigma_m,
+                            p.gate_mahalanobis_sq,
+                        )
+                    })
+                    .flatten()
+            })
+            .collect();
+        let mut gone = vec![false; candidates.len()];
+        for person in 0..confirmed.len() {
+            let mine: Vec<usize> = (0..candidates.len())
+                .filter(|&i| owners[i] == Some(person))
+                .collect();
+            let [a, b] = mine[..] else {
+                continue;
+            };
+            if !(candidates[a].split || candidates[b].split) {
+                continue;
+            }
+            let (ca, cb) = (candidates[a], candidates[b]);
+            let mid = (ca.in_lidar + cb.in_lidar) * 0.5;
+            let hidden = ca.partly_hidden || cb.partly_hidden;
+            candidates[a] = self.candidate(
+                odom_from_lidar,
+                ca.source,
+                mid,
+                ObjectKind::LegPair,
+                hidden,
+                false,
+            );
+            gone[b] = true;
+        }
+        candidates
+            .into_iter()
+            .zip(gone)
+            .filter_map(|(c, g)| (!g).then_some(c))
+            .collect()
+    }
+
+    /// A candidate at `in_lidar` (⟨L⟩) from detection `source`.
+    fn candidate(
+        &self,
+        odom_from_lidar: Pose2,
+        source: usize,
+        in_lidar: Point2,
+        kind: ObjectKind,
+        partly_hidden: bool,
+        split: bool,
+    ) -> Candidate {
+        let z = odom_from_lidar * in_lidar;
+        Candidate {
+            source,
+            in_lidar,
+            position: Vector2::new(z.x, z.y),
+            variance: self.measurement_covariance(kind, partly_hidden, in_lidar),
+            kind,
+            partly_hidden,
+            split,
+        }
     }
 
     /// Stores the camera's people at `stamp`, seen with the LIDAR at `odom_from_lidar`,
@@ -541,19 +706,7 @@ impl PeopleTracker {
 
         // Candidates into ⟨O⟩ (their covariances are round, so no rotation is needed).
         let mut skipped = 0;
-        let detections: Vec<(usize, Vector2<f64>, f64)> = input
-            .detections
-            .iter()
-            .enumerate()
-            .filter_map(|(i, d)| {
-                if !d.position_in_lidar.is_finite() {
-                    skipped += 1;
-                    return None;
-                }
-                let z = odom_from_lidar * d.position_in_lidar;
-                Some((i, Vector2::new(z.x, z.y), self.measurement_covariance(d)))
-            })
-            .collect();
+        let detections = self.candidates(input, &predicted, &mut skipped);
 
         // 2. What each track could show.
         let detect: Vec<f64> = predicted
@@ -575,9 +728,9 @@ impl PeopleTracker {
         let mut likelihood = vec![vec![None; detections.len()]; self.tracks.len()];
         let mut pair_cost = vec![vec![None; detections.len()]; self.tracks.len()];
         for (t, (x, pcov)) in predicted.iter().enumerate() {
-            for (d, (_, z, r)) in detections.iter().enumerate() {
-                let s = pcov + Matrix2::identity() * *r;
-                let Some((density, m)) = gaussian(&(z - x), &s) else {
+            for (d, c) in detections.iter().enumerate() {
+                let s = pcov + Matrix2::identity() * c.variance;
+                let Some((density, m)) = gaussian(&(c.position - x), &s) else {
                     continue;
                 };
                 if m <= p.gate_mahalanobis_sq && detect[t] > 0.0 {
@@ -590,7 +743,6 @@ impl PeopleTracker {
         let new_cost =
             vec![neg2ln(p.new_person_density_per_m2 + p.clutter_density_per_m2); detections.len()];
         let assigned = assign::assign(&pair_cost, &miss_cost, &new_cost);
-
         // Identity: tracks whose detections could have been the other's exchange belief.
         self.mix_identities(&assigned, &likelihood, &detect);
 
@@ -601,11 +753,13 @@ impl PeopleTracker {
             match assigned[t] {
                 Some(d) => {
                     taken[d] = true;
-                    let (_, z, r) = detections[d];
+                    let c = &detections[d];
                     let hit = likelihood[t][d].unwrap_or(1e-300);
-                    track
-                        .modes
-                        .update(z, Matrix2::identity() * r, &mut track.filter);
+                    track.modes.update(
+                        c.position,
+                        Matrix2::identity() * c.variance,
+                        &mut track.filter,
+                    );
                     track.score += (hit / p.clutter_density_per_m2).ln();
                 }
                 None => track.score += (1.0 - detect[t]).max(1e-12).ln(),
@@ -621,25 +775,26 @@ impl PeopleTracker {
             .enumerate()
             .map(|(t, a)| a.map(|_| self.tracks[t].id))
             .collect();
+        // (track id, candidate index)
         let mut lidar_hit: Vec<(u64, usize)> = Vec::new();
         for (t, a) in assigned.iter().enumerate() {
             if let (Some(d), Some(id)) = (a, detected_ids[t]) {
-                lidar_hit.push((id, detections[*d].0));
+                lidar_hit.push((id, *d));
             }
         }
 
         // 5. Births, never within a body of someone just updated (their other leg, the
         // rest of a half-hidden body).
-        for (d, (_, z, r)) in detections.iter().enumerate() {
+        for (d, c) in detections.iter().enumerate() {
             if taken[d] {
                 continue;
             }
             let near_someone = self.tracks.iter().any(|t| {
                 (t.scans <= 1 || lidar_hit.iter().any(|(id, _)| *id == t.id))
-                    && (t.position() - z).norm() < p.min_person_separation_m
+                    && (t.position() - c.position).norm() < p.min_person_separation_m
             });
             if !near_someone {
-                self.spawn(*z, *r);
+                self.spawn(c.position, c.variance);
             }
         }
 
@@ -725,7 +880,11 @@ impl PeopleTracker {
                 .get(t)
                 .map(|(_, c)| *c)
                 .unwrap_or(track.position_covariance());
-            let detection = lidar_hit.iter().find(|(i, _)| *i == id).map(|(_, d)| *d);
+            let candidate = lidar_hit
+                .iter()
+                .find(|(i, _)| *i == id)
+                .map(|(_, d)| &detections[*d]);
+            let detection = candidate.map(|c| c.source);
             let camera_only = detection.is_none() && camera_hits.contains(&id);
             let to_lidar = |v: Vector2<f64>| lidar_from_odom * Point2::new(v.x, v.y);
             let velocity = Point2::new(track.filter.state[2], track.filter.state[3])
@@ -739,8 +898,8 @@ impl PeopleTracker {
                 gate_radius_m: (p.gate_mahalanobis_sq
                     * pcov.symmetric_eigenvalues().max().max(0.0))
                 .sqrt(),
-                measurement_in_lidar: detection
-                    .map(|d| input.detections[d].position_in_lidar)
+                measurement_in_lidar: candidate
+                    .map(|c| c.in_lidar)
                     .or_else(|| camera_only.then(|| to_lidar(track.position()))),
                 detection,
                 camera_only,
@@ -757,7 +916,10 @@ impl PeopleTracker {
                 standing_probability: t.modes.standing_probability(),
                 confirmed: t.confirmed,
                 leader_belief: self.belief.of(t.id),
-                detection: lidar_hit.iter().find(|(i, _)| *i == t.id).map(|(_, d)| *d),
+                detection: lidar_hit
+                    .iter()
+                    .find(|(i, _)| *i == t.id)
+                    .map(|(_, d)| detections[*d].source),
                 camera: camera_hits.contains(&t.id),
             })
             .collect();

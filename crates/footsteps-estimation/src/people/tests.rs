@@ -37,23 +37,45 @@ fn scan_of(discs: &[(Point2, f64)], stamp: Timestamp) -> LaserScan {
     }
 }
 
-/// People are seen where no nearer disc hides their centre.
+/// Whether a disc nearer than `point` (by the clearance of a body) lies on its ray.
+fn hidden(point: Point2, obstacles: &[(Point2, f64)]) -> bool {
+    obstacles.iter().any(|(c, r)| {
+        let n = point.norm();
+        let t = (c.x * point.x + c.y * point.y) / n;
+        let across_sq = c.norm_squared() - t * t;
+        t > 0.0 && t < n - 0.3 && across_sq < r * r
+    })
+}
+
+/// Each person shows two legs 0.1 m either side of their centre across the line of sight:
+/// a leg pair at the centre where the scan sees both, the visible leg alone (partly hidden)
+/// where it sees one.
 fn visible(people: &[Point2], obstacles: &[(Point2, f64)]) -> Vec<LidarDetection> {
     people
         .iter()
-        .filter(|p| {
-            obstacles.iter().all(|(c, r)| {
-                let along = c.x * p.x + c.y * p.y;
-                let n = p.norm();
-                let t = along / n;
-                let across_sq = c.norm_squared() - t * t;
-                !(t > 0.0 && t < n - 0.3 && across_sq < r * r)
-            })
-        })
-        .map(|p| LidarDetection {
-            position_in_lidar: *p,
-            kind: ObjectKind::LegPair,
-            partly_hidden: false,
+        .filter_map(|p| {
+            let across = Point2::new(-p.y, p.x) * (0.1 / p.norm());
+            let legs = [*p + across, *p - across];
+            let seen: Vec<Point2> = legs
+                .iter()
+                .copied()
+                .filter(|leg| !hidden(*leg, obstacles))
+                .collect();
+            match seen.len() {
+                2 => Some(LidarDetection {
+                    position_in_lidar: *p,
+                    kind: ObjectKind::LegPair,
+                    partly_hidden: false,
+                    legs_in_lidar: Some([legs[0], legs[1]]),
+                }),
+                1 => Some(LidarDetection {
+                    position_in_lidar: seen[0],
+                    kind: ObjectKind::Single,
+                    partly_hidden: true,
+                    legs_in_lidar: None,
+                }),
+                _ => None,
+            }
         })
         .collect()
 }
@@ -176,6 +198,7 @@ fn two_people_walking_side_by_side_keep_their_own_tracks() {
             position_in_lidar: *p,
             kind: ObjectKind::LegPair,
             partly_hidden: false,
+            legs_in_lidar: None,
         })
         .collect();
         let out = world
@@ -203,6 +226,83 @@ fn two_people_walking_side_by_side_keep_their_own_tracks() {
         if k >= 10 {
             let confirmed = out.tracks.iter().filter(|t| t.confirmed).count();
             assert_eq!(confirmed, 2, "scan {k}: {} confirmed tracks", confirmed);
+        }
+    }
+}
+
+/// One scan of a leader and a companion walking side by side as the clusterer pairs their
+/// legs: each person's two legs `leg_offset_m` either side of their centre across the
+/// walk; with `inner_pair`, the two middle legs (one of each) as one pair and the outer
+/// legs alone, else each person's own pair.
+fn side_by_side_scan(
+    leader: Point2,
+    companion: Point2,
+    leg_offset_m: f64,
+    inner_pair: bool,
+) -> Vec<LidarDetection> {
+    let across = Point2::new(0.0, leg_offset_m);
+    let own = |p: Point2| LidarDetection {
+        position_in_lidar: p,
+        kind: ObjectKind::LegPair,
+        partly_hidden: false,
+        legs_in_lidar: Some([p + across, p - across]),
+    };
+    let single = |p: Point2| LidarDetection {
+        position_in_lidar: p,
+        kind: ObjectKind::Single,
+        partly_hidden: false,
+        legs_in_lidar: None,
+    };
+    if !inner_pair {
+        return vec![own(leader), own(companion)];
+    }
+    let (inner_a, inner_b) = (leader - across, companion + across);
+    vec![
+        single(leader + across),
+        LidarDetection {
+            position_in_lidar: (inner_a + inner_b) * 0.5,
+            kind: ObjectKind::LegPair,
+            partly_hidden: false,
+            legs_in_lidar: Some([inner_a, inner_b]),
+        },
+        single(companion - across),
+    ]
+}
+
+#[test]
+fn a_pair_made_of_one_leg_of_each_of_two_people_side_by_side_is_split_between_them() {
+    let mut world = World::new(Point2::new(2.0, 0.0));
+    for k in 0..80 {
+        let t = k as f64 * DT_S;
+        let leader = Point2::new(2.0 + 0.9 * t, 0.0);
+        let companion = Point2::new(2.0 + 0.9 * t, -0.55);
+        // Each stride spreads the legs wide enough for the middle two to pair up.
+        let inner_pair = k >= 10 && (k / 3) % 2 == 0;
+        let detections = side_by_side_scan(leader, companion, 0.17, inner_pair);
+        world.t_s += DT_S;
+        let stamp = Timestamp::from_secs_f64(world.t_s);
+        let out = world
+            .tracker
+            .step(&PeopleInput {
+                stamp,
+                odom_from_lidar: Pose2::IDENTITY,
+                detections: &detections,
+                scan: &scan_of(&[(leader, 0.2), (companion, 0.2)], stamp),
+                leader_asked_to_wait: false,
+                merged_beams: &[],
+            })
+            .unwrap();
+        let at = leader_position(&out).expect("the leader stays tracked");
+        assert!(
+            (at - leader).norm() < 0.15,
+            "scan {k}: leader estimate {at:?}, leader at {leader:?}, companion at {companion:?}"
+        );
+        if k >= 10 {
+            let companion_track = nearest(&out, companion);
+            assert!(
+                companion_track.confirmed && companion_track.position.distance(companion) < 0.15,
+                "scan {k}: {companion_track:?}"
+            );
         }
     }
 }
@@ -381,11 +481,13 @@ fn bad_steps_are_refused_and_change_nothing() {
             position_in_lidar: Point2::new(f64::NAN, 1.0),
             kind: ObjectKind::Single,
             partly_hidden: false,
+            legs_in_lidar: None,
         },
         LidarDetection {
             position_in_lidar: Point2::new(2.05, 0.0),
             kind: ObjectKind::LegPair,
             partly_hidden: false,
+            legs_in_lidar: None,
         },
     ];
     let out = world
