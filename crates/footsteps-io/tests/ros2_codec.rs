@@ -3,8 +3,8 @@
 #![allow(clippy::unwrap_used)]
 
 use footsteps_core::{
-    CameraIntrinsics, DepthImage, LaserScan as CoreScan, Odometry as CoreOdom, Pose2, RgbImage,
-    Timestamp, Twist as CoreTwist,
+    CameraIntrinsics, DepthImage, LaserScan as CoreScan, Odometry as CoreOdom, Point2, Pose2,
+    RgbImage, Timestamp, TrackedPerson, Twist as CoreTwist,
 };
 use footsteps_io::ros2::convert::camera_frame;
 use footsteps_io::ros2::msgs::builtin_interfaces::Time;
@@ -12,7 +12,7 @@ use footsteps_io::ros2::msgs::geometry_msgs::{PoseWithCovarianceStamped, Twist};
 use footsteps_io::ros2::msgs::nav_msgs::{Odometry, Path};
 use footsteps_io::ros2::msgs::sensor_msgs::{CameraInfo, Image, LaserScan};
 use footsteps_io::ros2::msgs::std_msgs::{BoolMsg, StringMsg};
-use footsteps_io::ros2::msgs::visualization_msgs::MarkerArray;
+use footsteps_io::ros2::msgs::visualization_msgs::{Marker, MarkerArray};
 use footsteps_io::ros2::{self, Ros2Error, RosMessage};
 use proptest::prelude::*;
 use serde::Serialize;
@@ -119,6 +119,38 @@ fn every_type_round_trips() {
             .iter()
             .all(|p| (p.z - 2.0).abs() < 1e-12)
     );
+    round_trip(&markers);
+}
+
+#[test]
+fn tracked_people_are_a_cylinder_an_arrow_and_a_label_each() {
+    let person = |id: u64, is_leader: bool, confirmed: bool| TrackedPerson {
+        id,
+        stamp: Timestamp::from_secs_f64(3.0),
+        position: Point2::new(2.0, -1.0),
+        velocity: Point2::new(0.5, 0.0),
+        position_covariance: [[0.01, 0.0], [0.0, 0.01]],
+        velocity_covariance: [[0.04, 0.0], [0.0, 0.04]],
+        confirmed,
+        leader_probability: if is_leader { 0.9 } else { 0.1 },
+        is_leader,
+    };
+    let people = [person(4, true, true), person(7, false, false)];
+    let markers = MarkerArray::from_tracked_people(Timestamp::from_secs_f64(3.0), "map", &people);
+    let m = &markers.markers;
+    assert_eq!(m.len(), 1 + 3 * people.len());
+    assert_eq!(m[0].action, Marker::DELETEALL);
+    assert_eq!(
+        m[1..].iter().map(|k| k.id).collect::<Vec<_>>(),
+        [12, 13, 14, 21, 22, 23]
+    );
+    assert_eq!(m[1].marker_type, Marker::CYLINDER);
+    assert!((m[1].pose.position.x - 2.0).abs() < 1e-12);
+    // The velocity arrow reaches where they will be in a second.
+    assert!((m[2].points[1].x - 2.5).abs() < 1e-12);
+    assert_eq!(m[3].text, "4 (0.90)");
+    // The leader stands out; a tentative track is faint.
+    assert!(m[1].color.r > m[4].color.r && m[4].color.a < m[1].color.a);
     round_trip(&markers);
 }
 

@@ -117,6 +117,8 @@ fn a_pipeline_recording_holds_every_stream_with_ros2_schemas() {
     assert!(counts["/footsteps/state"] >= 14, "{counts:?}");
     assert!(counts["/footsteps/events"] >= 2, "{counts:?}");
     assert!(counts["/footsteps/boxes"] > 100, "{counts:?}");
+    // Every scan the tracker took, with the people it tracks.
+    assert_eq!(counts["/footsteps/tracked_people"], counts["/scan"]);
     assert_eq!(counts["/tf_static"], 1);
     // The oncoming pedestrian's truth, from the step it appears on.
     assert!(counts["/ground_truth/people/1"] > 100, "{counts:?}");
@@ -133,6 +135,10 @@ fn a_pipeline_recording_holds_every_stream_with_ros2_schemas() {
         "geometry_msgs/msg/PoseWithCovarianceStamped"
     );
     assert_eq!(schema("/footsteps/path"), "nav_msgs/msg/Path");
+    assert_eq!(
+        schema("/footsteps/tracked_people"),
+        "visualization_msgs/msg/MarkerArray"
+    );
     assert_eq!(
         schema("/footsteps/boxes"),
         "visualization_msgs/msg/MarkerArray"

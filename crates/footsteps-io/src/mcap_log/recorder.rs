@@ -28,6 +28,9 @@ pub struct RecorderTopics {
     pub leader: String,
     /// `nav_msgs/Path` of the leader's footsteps. Default `/footsteps/path`.
     pub path: String,
+    /// `visualization_msgs/MarkerArray` of every tracked person. Default
+    /// `/footsteps/tracked_people`.
+    pub tracked_people: String,
     /// `geometry_msgs/PoseStamped` robot pose estimate. Default `/footsteps/robot_pose`.
     pub robot_pose: String,
     /// `geometry_msgs/PoseStamped` true robot pose (simulation). Default `/ground_truth/robot_pose`.
@@ -65,6 +68,7 @@ impl Default for RecorderTopics {
             boxes: "/footsteps/boxes".into(),
             leader: "/footsteps/leader".into(),
             path: "/footsteps/path".into(),
+            tracked_people: "/footsteps/tracked_people".into(),
             robot_pose: "/footsteps/robot_pose".into(),
             ground_truth_robot: "/ground_truth/robot_pose".into(),
             ground_truth_leader: "/ground_truth/leader_pose".into(),
@@ -336,6 +340,17 @@ impl Recorder {
             covariance,
         );
         let topic = self.config.topics.leader.clone();
+        self.writer.write(&topic, stamp, &msg)
+    }
+
+    /// Every tracked person of one step, in the fixed frame.
+    pub fn tracked_people(
+        &mut self,
+        stamp: Timestamp,
+        people: &[core::TrackedPerson],
+    ) -> Result<(), McapLogError> {
+        let msg = MarkerArray::from_tracked_people(stamp, &self.config.frames.fixed, people);
+        let topic = self.config.topics.tracked_people.clone();
         self.writer.write(&topic, stamp, &msg)
     }
 

@@ -16,7 +16,7 @@ use super::msgs::visualization_msgs::{Marker, MarkerArray};
 use footsteps_core as core;
 use footsteps_core::{
     CameraFrame, CameraIntrinsics, DepthImage, PersonObservations, Point2, Pose2, RgbImage,
-    Timestamp,
+    Timestamp, TrackedPerson,
 };
 
 fn invalid<T: RosMessage>(field: &'static str, reason: impl Into<String>) -> Ros2Error {
@@ -695,6 +695,89 @@ impl MarkerArray {
                 text: format!("score {:.2}", obs.score),
                 ..Marker::default()
             });
+        }
+        Self { markers }
+    }
+
+    /// The tracked people of one step in the fixed frame `frame_id`: per track a body-sized
+    /// cylinder (the leader's orange, confirmed ones grey, tentative ones faint), an arrow of
+    /// its velocity over one second, and its id with its leader belief above it; the
+    /// markers' ids are the track's (cylinder 3·id, arrow 3·id + 1, text 3·id + 2). A
+    /// leading `DELETEALL` marker clears the tracks that are gone.
+    pub fn from_tracked_people(stamp: Timestamp, frame_id: &str, people: &[TrackedPerson]) -> Self {
+        let header = Header::new(stamp, frame_id);
+        let mut markers = vec![Marker {
+            header: header.clone(),
+            ns: "tracked_people".into(),
+            action: Marker::DELETEALL,
+            ..Marker::default()
+        }];
+        let at = |p: Point2, z: f64| Point { x: p.x, y: p.y, z };
+        for person in people {
+            let base = (person.id % (i32::MAX as u64 / 3)) as i32 * 3;
+            let color = if person.is_leader {
+                ColorRGBA::new(1.0, 0.55, 0.0, 0.8)
+            } else if person.confirmed {
+                ColorRGBA::new(0.6, 0.6, 0.7, 0.6)
+            } else {
+                ColorRGBA::new(0.6, 0.6, 0.7, 0.25)
+            };
+            let body = Marker {
+                header: header.clone(),
+                ns: "tracked_people".into(),
+                id: base,
+                marker_type: Marker::CYLINDER,
+                action: Marker::ADD,
+                pose: Pose {
+                    position: at(person.position, 0.9),
+                    ..Pose::default()
+                },
+                scale: Vector3 {
+                    x: 0.5,
+                    y: 0.5,
+                    z: 1.8,
+                },
+                color,
+                ..Marker::default()
+            };
+            let arrow = Marker {
+                header: header.clone(),
+                ns: "tracked_people".into(),
+                id: base + 1,
+                marker_type: Marker::ARROW,
+                action: Marker::ADD,
+                scale: Vector3 {
+                    x: 0.05,
+                    y: 0.1,
+                    z: 0.1,
+                },
+                color,
+                points: vec![
+                    at(person.position, 1.0),
+                    at(person.position + person.velocity, 1.0),
+                ],
+                ..Marker::default()
+            };
+            let label = Marker {
+                header: header.clone(),
+                ns: "tracked_people".into(),
+                id: base + 2,
+                marker_type: Marker::TEXT_VIEW_FACING,
+                action: Marker::ADD,
+                pose: Pose {
+                    position: at(person.position, 2.0),
+                    ..Pose::default()
+                },
+                scale: Vector3 {
+                    x: 0.0,
+                    y: 0.0,
+                    z: 0.2,
+                },
+                color: ColorRGBA::new(1.0, 1.0, 1.0, 1.0),
+                text: format!("{} ({:.2})", person.id, person.leader_probability),
+                ..Marker::default()
+            };
+            markers.extend([body, arrow, label]);
         }
         Self { markers }
     }

@@ -286,6 +286,9 @@ fn write_follower(
     }
     if let Message::Scan(_) = message {
         recorder.robot_pose(stamp, follower.world_from_robot())?;
+        if let Some(update) = follower.last_update().filter(|u| u.stamp == stamp) {
+            recorder.tracked_people(stamp, &update.people)?;
+        }
         write_path(recorder, cadence, stamp, follower)?;
     }
     for event in &output.events {
