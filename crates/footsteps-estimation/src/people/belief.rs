@@ -11,8 +11,10 @@
 //!   unseen leader's Gaussian;
 //! - **a newly confirmed track** takes from the unseen leader the share that its position
 //!   is the leader reappearing rather than someone or something new: b_∅·N(x) /
-//!   (b_∅·N(x) + β), with N the unseen leader's density there and β the density of new
-//!   people and clutter.
+//!   (b_∅·N(x) + β + Σ_j w_j·N_j(x)), with N the unseen leader's density there, β the
+//!   density of new people and clutter, and N_j the densities of the other people whose
+//!   tracks were dropped (each with the weight w_j of not being the leader): someone
+//!   reappearing where another person was lost is likelier that person than the leader.
 //!
 //! So a lost leader is never handed to a track for being nearest: a track that was seen
 //! while the leader was elsewhere has no belief to gain, and a new one gains only as much
@@ -20,6 +22,9 @@
 
 use nalgebra::{Matrix2, Matrix4, Vector2, Vector4};
 use std::collections::BTreeMap;
+
+/// Most other unseen people remembered.
+const MAX_OTHERS_UNSEEN: usize = 32;
 
 /// Where the unseen leader could be: a constant-velocity Gaussian over [x, y, vx, vy].
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -39,6 +44,21 @@ pub(crate) struct LeaderBelief {
     unseen_at: Option<Unseen>,
     /// Whether a leader was ever elected (before that nobody is the leader).
     elected: bool,
+    /// The other people whose confirmed tracks were dropped, where they could be, each
+    /// with the probability that they are someone other than the leader.
+    others_unseen: Vec<(f64, Unseen)>,
+}
+
+/// The density at `position` (with its own `covariance`) of someone unseen at `u`.
+fn density_under(u: &Unseen, position: &Vector2<f64>, covariance: &Matrix2<f64>) -> f64 {
+    let s = u.covariance.fixed_view::<2, 2>(0, 0) + covariance;
+    let Some(chol) = s.cholesky() else {
+        return 0.0;
+    };
+    let d = position - u.state.fixed_rows::<2>(0);
+    let m = d.dot(&(chol.inverse() * d));
+    let det = s.determinant().max(1e-12);
+    (-0.5 * m).exp() / (2.0 * std::f64::consts::PI * det.sqrt())
 }
 
 impl LeaderBelief {
@@ -59,6 +79,7 @@ impl LeaderBelief {
         self.per_track.insert(id, 1.0);
         self.unseen = 0.0;
         self.unseen_at = None;
+        self.others_unseen.clear();
         self.elected = true;
     }
 
@@ -125,15 +146,34 @@ impl LeaderBelief {
         self.unseen_at = Some(merged);
     }
 
+    /// A confirmed track was dropped with its last state: with probability `not_leader` it
+    /// was someone other than the leader, who may reappear near where they were lost.
+    pub(crate) fn lost_someone(
+        &mut self,
+        not_leader: f64,
+        state: Vector4<f64>,
+        covariance: Matrix4<f64>,
+    ) {
+        if !self.elected || not_leader.is_nan() || not_leader <= 0.0 {
+            return;
+        }
+        if self.others_unseen.len() >= MAX_OTHERS_UNSEEN {
+            self.others_unseen.remove(0);
+        }
+        self.others_unseen
+            .push((not_leader.min(1.0), Unseen { state, covariance }));
+    }
+
     /// Moves the unseen leader's Gaussian on by the constant-velocity model, its position
     /// spread capped at `max_sigma_m`.
     pub(crate) fn predict_unseen(&mut self, dt: f64, q: f64, max_sigma_m: f64) {
-        let Some(u) = self.unseen_at.as_mut() else {
-            return;
-        };
         if dt.is_nan() || dt <= 0.0 {
             return;
         }
+        self.predict_others(dt, q, max_sigma_m);
+        let Some(u) = self.unseen_at.as_mut() else {
+            return;
+        };
         let spread = u.covariance.fixed_view::<2, 2>(0, 0).trace() * 0.5;
         if spread >= max_sigma_m * max_sigma_m {
             // Someone waiting unseen is not walking on forever: past the cap the position
@@ -155,15 +195,31 @@ impl LeaderBelief {
             a * u.covariance * a.transpose() + crate::filter::CvKalman::process_noise(dt, q);
     }
 
+    /// Moves the other unseen people on by the constant-velocity model; one whose position
+    /// spread passes `max_sigma_m` could be anywhere and is forgotten.
+    fn predict_others(&mut self, dt: f64, q: f64, max_sigma_m: f64) {
+        let a = crate::filter::CvKalman::transition(dt);
+        let noise = crate::filter::CvKalman::process_noise(dt, q);
+        for (_, o) in &mut self.others_unseen {
+            o.state = a * o.state;
+            o.covariance = a * o.covariance * a.transpose() + noise;
+        }
+        self.others_unseen.retain(|(w, o)| {
+            *w > 1e-3
+                && o.covariance.fixed_view::<2, 2>(0, 0).trace() * 0.5 < max_sigma_m * max_sigma_m
+        });
+    }
+
     /// Moves the unseen leader's Gaussian on as someone asked to wait
     /// ([`super::waiting_model`]).
     pub(crate) fn wait_unseen(&mut self, dt: f64, p: &super::PeopleTrackerParams) {
-        let Some(u) = self.unseen_at.as_mut() else {
-            return;
-        };
         if dt.is_nan() || dt <= 0.0 {
             return;
         }
+        self.predict_others(dt, p.acceleration_psd_m2_s3, p.unseen_leader_max_sigma_m);
+        let Some(u) = self.unseen_at.as_mut() else {
+            return;
+        };
         let (a, q) = super::waiting_model(dt, p);
         u.state = a * u.state;
         u.covariance = a * u.covariance * a.transpose() + q;
@@ -182,26 +238,33 @@ impl LeaderBelief {
         for (id, _, _) in born {
             self.per_track.entry(*id).or_insert(0.0);
         }
-        let Some(u) = self.unseen_at else {
-            return;
-        };
-        if self.unseen <= 0.0 || born.is_empty() {
+        if !self.elected || born.is_empty() {
             return;
         }
+        let unseen_at = self.unseen_at.filter(|_| self.unseen > 0.0);
+        let mut consumed = vec![0.0; self.others_unseen.len()];
         let ratios: Vec<f64> = born
             .iter()
             .map(|(_, position, covariance)| {
-                let s = u.covariance.fixed_view::<2, 2>(0, 0) + covariance;
-                let Some(chol) = s.cholesky() else {
-                    return 0.0;
-                };
-                let d = position - u.state.fixed_rows::<2>(0);
-                let m = d.dot(&(chol.inverse() * d));
-                let det = s.determinant().max(1e-12);
-                let density = (-0.5 * m).exp() / (2.0 * std::f64::consts::PI * det.sqrt());
-                density / new_density_per_m2
+                let leader = unseen_at.map_or(0.0, |u| density_under(&u, position, covariance));
+                let others: Vec<f64> = self
+                    .others_unseen
+                    .iter()
+                    .map(|(w, o)| w * density_under(o, position, covariance))
+                    .collect();
+                let someone_else = new_density_per_m2 + others.iter().sum::<f64>();
+                for (c, o) in consumed.iter_mut().zip(&others) {
+                    *c += o / (someone_else + self.unseen * leader);
+                }
+                leader / someone_else
             })
             .collect();
+        for ((w, _), c) in self.others_unseen.iter_mut().zip(consumed) {
+            *w *= (1.0 - c).max(0.0);
+        }
+        if unseen_at.is_none() {
+            return;
+        }
         let z = 1.0 + self.unseen * ratios.iter().sum::<f64>();
         for b in self.per_track.values_mut() {
             *b /= z;
@@ -294,6 +357,44 @@ mod tests {
         );
         assert!(b.of(3) > 0.9, "{}", b.of(3));
         assert_eq!(b.leader(0.5), Some(3));
+    }
+
+    #[test]
+    fn someone_reappearing_where_another_person_was_lost_is_likelier_them_than_the_leader() {
+        // The leader and a companion half a metre beside them went out of sight together;
+        // someone is confirmed again where the companion was.
+        let lost_together = || {
+            let mut b = LeaderBelief::default();
+            b.elect(1);
+            b.drop_track(1, state(5.0, 0.0), Matrix4::identity() * 0.04);
+            b
+        };
+        let reappearing = [(3, Vector2::new(5.0, 0.6), Matrix2::identity() * 0.01)];
+        let mut leader_alone = lost_together();
+        leader_alone.births(&reappearing, 0.003);
+        let mut with_companion = lost_together();
+        with_companion.lost_someone(1.0, state(5.0, 0.6), Matrix4::identity() * 0.04);
+        with_companion.births(&reappearing, 0.003);
+        assert!(leader_alone.of(3) > 0.5, "{}", leader_alone.of(3));
+        assert!(with_companion.of(3) < 0.3, "{}", with_companion.of(3));
+        // The companion is accounted for: the leader reappearing next is the leader.
+        with_companion.births(
+            &[(4, Vector2::new(5.0, 0.0), Matrix2::identity() * 0.01)],
+            0.003,
+        );
+        assert!(with_companion.of(4) > 0.5, "{}", with_companion.of(4));
+    }
+
+    #[test]
+    fn other_lost_people_are_forgotten_once_they_could_be_anywhere() {
+        let mut b = LeaderBelief::default();
+        b.elect(1);
+        b.lost_someone(1.0, state(2.0, 0.0), Matrix4::identity() * 0.04);
+        assert_eq!(b.others_unseen.len(), 1);
+        for _ in 0..200 {
+            b.predict_unseen(0.1, 1.0, 2.0);
+        }
+        assert!(b.others_unseen.is_empty());
     }
 
     #[test]

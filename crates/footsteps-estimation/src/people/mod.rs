@@ -1123,6 +1123,13 @@ impl PeopleTracker {
     }
 
     fn forget_track(&mut self, t: &PersonTrack) {
+        if t.confirmed {
+            self.belief.lost_someone(
+                1.0 - self.belief.of(t.id),
+                t.filter.state,
+                t.filter.covariance,
+            );
+        }
         if self.belief.of(t.id) > 0.0 {
             self.belief
                 .drop_track(t.id, t.filter.state, t.filter.covariance);
