@@ -56,7 +56,11 @@ fn a_track_started_on_the_leader_follows_it_through_the_excerpt() {
     assert!(rmse < 0.3, "rmse {rmse}");
     assert!(max < 0.5, "max error {max}");
     assert!(tracked >= 0.8, "tracked fraction {tracked}");
-    assert!(report["losses"].as_u64().unwrap() <= 1, "{}", report["losses"]);
+    assert!(
+        report["losses"].as_u64().unwrap() <= 1,
+        "{}",
+        report["losses"]
+    );
     assert_eq!(report["identity_switches"], 0);
     let duration = report["duration_s"].as_f64().unwrap();
     assert!((5.0..5.6).contains(&duration), "duration {duration}");

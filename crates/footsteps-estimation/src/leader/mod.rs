@@ -22,9 +22,13 @@
 //! predicted to the next stamp, as [`LeaderTracker::prior_in_lidar`] for the vision gate.
 //!
 //! Before the first odometry message the robot is taken to stand still. While the leader
-//! is lost the world filter only predicts (so its uncertainty grows and its fault monitor
-//! can stop the robot); when the leader is found again, or measured again after the
-//! filter faulted, the filter restarts.
+//! is unseen the world filter only predicts. As long as the tracker still holds a usable
+//! prediction of the leader (`Coasting`: its walking/standing model, which knows a leader
+//! asked to wait stands, within `leader_usable_sigma_m`), that prediction judges the
+//! leader's uncertainty and the world filter's constant-velocity growth raises no fault;
+//! once the tracker has lost them, the world filter's fault monitor can stop the robot.
+//! When the leader is found again, or measured again after the filter faulted, the filter
+//! restarts.
 
 mod people;
 #[cfg(test)]
@@ -148,7 +152,8 @@ pub struct LeaderUpdate {
     pub measurement_in_world: Option<Point2>,
     /// The world filter's estimate after this scan (`None` while it initialises).
     pub estimate: Option<LeaderEstimate>,
-    /// Whether the world filter's fault is raised (the robot must stop).
+    /// Whether the world filter's fault is raised while the tracker has no usable
+    /// prediction of the leader (the robot must stop).
     pub fault: bool,
     /// Every confirmed person track in ⟨W⟩ at this scan, the leader's marked.
     pub people: Vec<TrackedPerson>,
@@ -560,7 +565,7 @@ impl LeaderTracker {
             world_from_robot,
             localization,
             measurement_in_world,
-            fault: self.filter.is_faulted(),
+            fault: self.filter.is_faulted() && out.state != FusionState::Coasting,
             estimate,
             people,
         })

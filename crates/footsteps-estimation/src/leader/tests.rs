@@ -461,3 +461,41 @@ fn everyone_around_is_tracked_with_their_velocity_and_the_leader_is_marked() {
     );
     assert!(walker.confirmed && walker.is_well_formed());
 }
+
+#[test]
+fn a_leader_waiting_out_of_sight_is_no_fault_while_their_track_knows_where_they_stand() {
+    // Asked to wait (the alarm sounds), the leader stands behind a pillar for 12 s. The
+    // tracker's waiting model keeps them where they stopped; the world filter's constant
+    // velocity, which does not know they stand, would fault after a few seconds.
+    let mut tr = tracker(Pose2::IDENTITY);
+    let leader = Point2::new(2.5, 0.0);
+    bootstrap(&mut tr, leader, 3.0);
+    tr.set_leader_asked_to_wait(true);
+    let mut pillar: Vec<Point2> = (0..9)
+        .map(|i| Point2::new(1.2, -0.24 + 0.06 * f64::from(i)))
+        .collect();
+    pillar.extend(person(leader));
+    let mut world_sigma_max_m: f64 = 0.0;
+    for k in 0..120 {
+        let stamp = t(3.0 + 0.1 * f64::from(k));
+        tr.on_odometry(&Odometry::new(stamp, Pose2::IDENTITY, Twist::ZERO))
+            .unwrap();
+        let update = tr.on_scan(&scan_with_legs(stamp, &pillar)).unwrap();
+        if k < 5 {
+            // The bootstrap's last camera point still counts.
+            continue;
+        }
+        assert_eq!(update.fusion.state, FusionState::Coasting, "at {stamp}");
+        assert!(!update.fault, "at {stamp}");
+        let estimate = update.estimate.unwrap();
+        let covariance = estimate.covariance.fixed_view::<2, 2>(0, 0).into_owned();
+        world_sigma_max_m = world_sigma_max_m.max(crate::filter::max_position_sigma(&covariance));
+        let at = update.people.iter().find(|p| p.is_leader).unwrap();
+        assert!(
+            at.position.distance(leader + Point2::new(0.2, 0.0)) < 0.2,
+            "{at:?}"
+        );
+    }
+    // The world filter alone was past its bound.
+    assert!(world_sigma_max_m > 0.5, "{world_sigma_max_m}");
+}
