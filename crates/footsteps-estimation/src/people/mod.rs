@@ -41,6 +41,7 @@
 
 mod assign;
 mod belief;
+mod duplicates;
 mod legs;
 mod motion;
 mod params;
@@ -52,6 +53,7 @@ use crate::cluster::ObjectKind;
 use crate::filter::{CvKalman, CvParams};
 use crate::fusion::{FusionState, FusionStats};
 use belief::LeaderBelief;
+use duplicates::DuplicateEvidence;
 use footsteps_core::{LaserScan, Point2, Pose2, Timestamp};
 use motion::MotionModes;
 use nalgebra::{Matrix2, Matrix4, Vector2, Vector4};
@@ -285,6 +287,8 @@ pub struct PeopleTracker {
     /// The latest camera leader claim, kept for the bootstrap until it ages out.
     claim: Option<PendingCamera>,
     agreement: Option<Agreement>,
+    /// The evidence that pairs of confirmed tracks are one person.
+    duplicates: DuplicateEvidence,
     last_stamp: Option<Timestamp>,
     last_camera_stamp: Option<Timestamp>,
     state: FusionState,
@@ -332,6 +336,7 @@ impl PeopleTracker {
             camera: Vec::new(),
             claim: None,
             agreement: None,
+            duplicates: DuplicateEvidence::default(),
             last_stamp: None,
             last_camera_stamp: None,
             state: FusionState::Confirming,
@@ -1080,14 +1085,11 @@ impl PeopleTracker {
         self.tracks = keep;
     }
 
-    /// Two tracks that are likelier one person than two are merged: the weaker (tentative
-    /// before confirmed, then lower score) goes, its belief to the other. Two people's
-    /// centres are at least `min_person_separation_m` apart, so two confirmed tracks at
-    /// distance d are one person when d is nearer to 0 than to that separation (the
-    /// difference of their estimates is one Gaussian in both cases, about 0 or about the
-    /// nearest layout of two bodies, so with even odds the test is d below half the
-    /// separation, whatever the covariances). A tentative track within the separation of
-    /// another is that person's leg or half body, born while their track missed a scan.
+    /// Tracks that are one person are merged: the weaker (tentative before confirmed, then
+    /// lower score) goes, its belief to the other. A tentative track within
+    /// `min_person_separation_m` of another is that person's leg or half body, born while
+    /// their track missed a scan. Two confirmed tracks merge once the sequential test of
+    /// duplicates.rs has `merge_log_odds` of evidence that they are one person.
     fn merge_duplicates(&mut self) {
         let p = self.params;
         let mut gone: Vec<u64> = Vec::new();
@@ -1098,12 +1100,20 @@ impl PeopleTracker {
                 if gone.contains(&ta.id) || gone.contains(&tb.id) {
                     continue;
                 }
-                let one_person_within_m = if ta.confirmed && tb.confirmed {
-                    0.5 * p.min_person_separation_m
+                let difference = ta.position() - tb.position();
+                let one_person = if ta.confirmed && tb.confirmed {
+                    let covariance = ta.position_covariance() + tb.position_covariance();
+                    let ratio = duplicates::one_person_log_likelihood_ratio(
+                        &difference,
+                        &covariance,
+                        p.min_person_separation_m,
+                    )
+                    .unwrap_or(0.0);
+                    self.duplicates.add(ta.id, tb.id, ratio) >= p.merge_log_odds
                 } else {
-                    p.min_person_separation_m
+                    difference.norm() < p.min_person_separation_m
                 };
-                if (ta.position() - tb.position()).norm() >= one_person_within_m {
+                if !one_person {
                     continue;
                 }
                 let a_wins = (ta.confirmed, ta.score) >= (tb.confirmed, tb.score);
@@ -1120,6 +1130,9 @@ impl PeopleTracker {
             }
         }
         self.tracks.retain(|t| !gone.contains(&t.id));
+        let tracks = &self.tracks;
+        self.duplicates
+            .retain_tracks(|id| tracks.iter().any(|t| t.id == id));
     }
 
     fn forget_track(&mut self, t: &PersonTrack) {

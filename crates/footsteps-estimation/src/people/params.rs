@@ -58,9 +58,12 @@ pub struct PeopleTrackerParams {
     pub gate_mahalanobis_sq: f64,
     /// Two people's centres are never closer than this (m), default 0.4: a detection this
     /// near a track that was just updated is that person's (a leg, a half body), never a
-    /// new person, and two confirmed tracks are one person only when they are nearer to
-    /// each other than to this separation.
+    /// new person, and it is the layout two confirmed tracks are tested against when
+    /// they may be one person.
     pub min_person_separation_m: f64,
+    /// Evidence (nats, summed over scans) that two confirmed tracks are one person at
+    /// which they merge, default 3.0 (ln 20: 95 % at even prior odds).
+    pub merge_log_odds: f64,
     /// Track score (log-likelihood ratio of person against clutter) at which a tentative
     /// track is confirmed, default 6.9 (ln 1000); at least two scans are needed whatever
     /// the score.
@@ -143,6 +146,7 @@ impl Default for PeopleTrackerParams {
             clutter_density_per_m2: 0.01,
             gate_mahalanobis_sq: 13.8,
             min_person_separation_m: 0.4,
+            merge_log_odds: 3.0,
             confirm_score: 6.9,
             delete_score_drop: 8.0,
             max_score: 40.0,
@@ -184,6 +188,7 @@ impl PeopleTrackerParams {
             ("new_person_density_per_m2", self.new_person_density_per_m2),
             ("clutter_density_per_m2", self.clutter_density_per_m2),
             ("gate_mahalanobis_sq", self.gate_mahalanobis_sq),
+            ("merge_log_odds", self.merge_log_odds),
             ("delete_score_drop", self.delete_score_drop),
             ("max_score", self.max_score),
             ("max_position_sigma_m", self.max_position_sigma_m),

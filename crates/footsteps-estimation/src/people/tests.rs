@@ -230,6 +230,80 @@ fn two_people_walking_side_by_side_keep_their_own_tracks() {
     }
 }
 
+#[test]
+fn two_people_measured_close_together_as_they_come_out_of_hiding_keep_their_own_tracks() {
+    // Walking side by side 0.5 m apart, both hidden for 0.7 s by someone passing in front;
+    // on the first scan they show again only their inner legs, so the two uncertain tracks
+    // are pulled to within half a separation of each other for one scan. Which is who is
+    // then a toss-up, but they are still two people.
+    let mut world = World::new(Point2::new(3.0, 0.0));
+    let mut ids: Option<Vec<u64>> = None;
+    for k in 0..60 {
+        let t = k as f64 * DT_S;
+        let leader = Point2::new(3.0 + 0.5 * t, 0.0);
+        let companion = Point2::new(3.0 + 0.5 * t, -0.5);
+        let hidden = (20..27).contains(&k);
+        let discs = [
+            (leader, 0.2),
+            (companion, 0.2),
+            (Point2::new(1.5, -0.25), 0.5),
+        ];
+        let stamp = Timestamp::from_secs_f64(world.t_s + DT_S);
+        world.t_s += DT_S;
+        let detections: Vec<LidarDetection> = if hidden {
+            Vec::new()
+        } else if k == 27 {
+            [
+                leader - Point2::new(0.0, 0.24),
+                companion + Point2::new(0.0, 0.24),
+            ]
+            .iter()
+            .map(|p| LidarDetection {
+                position_in_lidar: *p,
+                kind: ObjectKind::Single,
+                partly_hidden: true,
+                legs_in_lidar: None,
+            })
+            .collect()
+        } else {
+            visible(&[leader, companion], &[])
+        };
+        let scan = scan_of(if hidden { &discs } else { &discs[..2] }, stamp);
+        let out = world
+            .tracker
+            .step(&PeopleInput {
+                stamp,
+                odom_from_lidar: Pose2::IDENTITY,
+                detections: &detections,
+                scan: &scan,
+                leader_asked_to_wait: false,
+                merged_beams: &[],
+            })
+            .unwrap();
+        if k < 10 {
+            continue;
+        }
+        let confirmed: Vec<&TrackReport> = out.tracks.iter().filter(|t| t.confirmed).collect();
+        let now: Vec<u64> = confirmed.iter().map(|t| t.id).collect();
+        assert_eq!(
+            ids.get_or_insert_with(|| now.clone()),
+            &now,
+            "scan {k}: the confirmed tracks changed"
+        );
+        let belief: f64 = confirmed.iter().map(|t| t.leader_belief).sum();
+        assert!((belief - 1.0).abs() < 1e-6, "scan {k}: belief {belief}");
+        if k >= 30 {
+            for person in [leader, companion] {
+                let on_them = confirmed
+                    .iter()
+                    .filter(|t| (t.position - person).norm() < 0.15)
+                    .count();
+                assert_eq!(on_them, 1, "scan {k}: tracks on the person at {person:?}");
+            }
+        }
+    }
+}
+
 /// One scan of a leader and a companion walking side by side as the clusterer pairs their
 /// legs: each person's two legs `leg_offset_m` either side of their centre across the
 /// walk; with `inner_pair`, the two middle legs (one of each) as one pair and the outer
