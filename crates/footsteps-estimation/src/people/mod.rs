@@ -16,7 +16,8 @@
 //!      costs, Kuhn–Munkres), misses and new people at their own costs
 //!   4. update; track scores (log-likelihood ratio person/clutter) confirm, then delete
 //!   5. unassigned candidates start tentative tracks (never within a body of a person
-//!      just updated); tracks likelier one person than two bodies side by side merge
+//!      just updated); tracks that a sequential test over scans finds one person
+//!      rather than two bodies side by side merge (duplicates.rs)
 //!   6. camera points: a second assignment onto the tracks; position and appearance
 //!  leader belief (belief.rs): swaps of confirmed tracks in step 3, appearance of step 6,
 //!  drops, and tracks newly confirmed (someone new, or the unseen leader reappearing)
