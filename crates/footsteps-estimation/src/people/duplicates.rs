@@ -77,6 +77,12 @@ impl DuplicateEvidence {
         }
     }
 
+    /// Whether tracks `a` and `b` have any evidence of being one person.
+    pub fn has(&self, a: u64, b: u64) -> bool {
+        let ids = (a.min(b), a.max(b));
+        self.pairs.iter().any(|p| p.ids == ids)
+    }
+
     /// Drops the evidence of every pair with a track that `exists` says is gone.
     pub fn retain_tracks(&mut self, exists: impl Fn(u64) -> bool) {
         self.pairs.retain(|p| exists(p.ids.0) && exists(p.ids.1));
@@ -136,6 +142,7 @@ mod tests {
         assert_eq!(e.add(1, 3, -1.0), 0.0);
         assert!(e.pairs().is_empty());
         assert_eq!(e.add(1, 3, 0.5), 0.5);
+        assert!(e.has(3, 1) && !e.has(2, 5));
         e.add(2, 5, 1.0);
         e.retain_tracks(|id| id != 5);
         assert_eq!(e.pairs().len(), 1);

@@ -1103,6 +1103,13 @@ impl PeopleTracker {
                 }
                 let difference = ta.position() - tb.position();
                 let one_person = if ta.confirmed && tb.confirmed {
+                    // A pair a separation apart has no evidence to gain (its ratio is at
+                    // most 0), only some to lose.
+                    if difference.norm() >= p.min_person_separation_m
+                        && !self.duplicates.has(ta.id, tb.id)
+                    {
+                        continue;
+                    }
                     let covariance = ta.position_covariance() + tb.position_covariance();
                     let ratio = duplicates::one_person_log_likelihood_ratio(
                         &difference,
