@@ -1056,8 +1056,8 @@ impl PeopleTracker {
     }
 
     /// Drops tracks whose score fell too far below its best or whose position grew too
-    /// uncertain, merges tracks closer than two bodies can be (one person split into two:
-    /// a leg each), and drops the weakest beyond `max_tracks`.
+    /// uncertain, merges tracks that are one person (one person split into two: a leg
+    /// each), and drops the weakest beyond `max_tracks`.
     fn prune(&mut self) {
         let p = self.params;
         self.merge_duplicates();
