@@ -304,6 +304,35 @@ fn two_people_measured_close_together_as_they_come_out_of_hiding_keep_their_own_
     }
 }
 
+#[test]
+fn a_second_confirmed_track_on_the_leader_merges_into_theirs_and_the_belief_stays() {
+    // One person followed by two confirmed tracks a few centimetres apart (a leg that
+    // grew its own track): they are one person, merged at once, the leader's belief kept.
+    let mut world = World::new(Point2::new(3.0, 0.0));
+    let walker = |k: usize| Point2::new(3.0 + 0.05 * k as f64, 0.0);
+    for k in 0..10 {
+        world.step(&[walker(k)], &[]);
+    }
+    let original = world
+        .tracker
+        .tracks
+        .iter()
+        .find(|t| t.confirmed)
+        .copied()
+        .unwrap();
+    let mut duplicate = original;
+    duplicate.id = 999;
+    duplicate.filter.state[1] += 0.06;
+    duplicate.modes = MotionModes::new(&duplicate.filter);
+    world.tracker.tracks.push(duplicate);
+    let out = world.step(&[walker(10)], &[]);
+    let confirmed: Vec<&TrackReport> = out.tracks.iter().filter(|t| t.confirmed).collect();
+    assert_eq!(confirmed.len(), 1, "{confirmed:?}");
+    assert_eq!(confirmed[0].id, original.id);
+    assert!((confirmed[0].leader_belief - 1.0).abs() < 1e-9);
+    assert_eq!(out.leader.map(|l| l.track_id), Some(original.id));
+}
+
 /// One scan of a leader and a companion walking side by side as the clusterer pairs their
 /// legs: each person's two legs `leg_offset_m` either side of their centre across the
 /// walk; with `inner_pair`, the two middle legs (one of each) as one pair and the outer
