@@ -44,6 +44,8 @@ fn worlds_that_fail_on_one_side_only_are_counted_and_tested() {
         ])
         .arg("--json-out")
         .arg(&before)
+        .arg("--markdown")
+        .arg(dir.join("evaluation.md"))
         .arg("--worlds-dir")
         .arg(dir.join("worlds"))
         .output()
